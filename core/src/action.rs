@@ -1,0 +1,318 @@
+//! The ego's five tactical actions, the ACC logic behind them, and the safety pruning.
+//!
+//! Actions (paper Table "Action space"): a1 keep, a2 ACC down, a3 ACC up, a4 lane right,
+//! a5 lane left. The ACC is an IDM whose setpoint `(v_set, T_set)` the actions move on a grid
+//! (SPEC §3). Pruning ([`legal_actions`]) is applied by every planner and to the network prior:
+//! it removes actions that leave the road, that are impossible on the ACC grid, that break off a
+//! lane change other than by continuing or reversing it, and lane changes that would make the ego
+//! or its new follower brake harder than `a_min` or start with a bumper gap under 4.8 m.
+
+use core::fmt;
+
+use crate::mobil::idm_towards;
+use crate::params::Params;
+use crate::scene::{AccState, Drivers, MAX_HALF_LANE, Neighbour, Scene};
+
+/// One of the ego's five actions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(u8)]
+pub enum Action {
+    /// a1: stay in the lane, keep the ACC setpoint.
+    Keep = 0,
+    /// a2: stay in the lane, decrease the ACC setpoint.
+    AccDown = 1,
+    /// a3: stay in the lane, increase the ACC setpoint.
+    AccUp = 2,
+    /// a4: change lanes to the right (start, continue or reverse).
+    Right = 3,
+    /// a5: change lanes to the left (start, continue or reverse).
+    Left = 4,
+}
+
+impl Action {
+    /// Number of actions, `m_act`.
+    pub const COUNT: usize = 5;
+    /// All actions in index order.
+    pub const ALL: [Action; Self::COUNT] =
+        [Action::Keep, Action::AccDown, Action::AccUp, Action::Right, Action::Left];
+
+    /// Index `0..5` (a1 → 0).
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The action with index `i`, `None` past the end.
+    pub fn from_index(i: usize) -> Option<Self> {
+        Self::ALL.get(i).copied()
+    }
+
+    /// Short name, as used by the CLI and in JSON (`idle, acc_down, acc_up, right, left`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Action::Keep => "idle",
+            Action::AccDown => "acc_down",
+            Action::AccUp => "acc_up",
+            Action::Right => "right",
+            Action::Left => "left",
+        }
+    }
+
+    /// Lateral direction of a lane-change action: `-1` right, `+1` left, `None` otherwise.
+    pub const fn lane_direction(self) -> Option<i8> {
+        match self {
+            Action::Right => Some(-1),
+            Action::Left => Some(1),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for Action {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A set of actions as a bit mask (bit `i` = action with index `i`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct ActionMask(pub u8);
+
+impl ActionMask {
+    /// No action.
+    pub const EMPTY: Self = Self(0);
+    /// Every action.
+    pub const ALL: Self = Self(0b1_1111);
+
+    /// Adds `a`.
+    pub fn insert(&mut self, a: Action) {
+        self.0 |= 1 << a.index();
+    }
+
+    /// Whether `a` is in the set.
+    pub const fn contains(self, a: Action) -> bool {
+        self.0 & (1 << a as u8) != 0
+    }
+
+    /// Number of actions in the set.
+    pub const fn len(self) -> usize {
+        (self.0 & Self::ALL.0).count_ones() as usize
+    }
+
+    /// Whether the set is empty.
+    pub const fn is_empty(self) -> bool {
+        self.len() == 0
+    }
+
+    /// The actions in the set, in index order.
+    pub fn iter(self) -> impl Iterator<Item = Action> {
+        Action::ALL.into_iter().filter(move |a| self.contains(*a))
+    }
+}
+
+const GRID_TOLERANCE: f32 = 1e-3;
+
+/// Whether a3 can still raise the setpoint (it cannot when `v_set = v_des` and `T_set = T_min`).
+pub fn can_increase(acc: &AccState, params: &Params) -> bool {
+    acc.v_set < params.v_des - GRID_TOLERANCE || acc.t_set > params.t_set_min + GRID_TOLERANCE
+}
+
+/// Whether a2 can still lower the setpoint (it cannot when `v_set` is at its minimum and
+/// `T_set = T_max`).
+pub fn can_decrease(acc: &AccState, params: &Params) -> bool {
+    acc.t_set < params.t_set_max - GRID_TOLERANCE || acc.v_set > params.v_set_min + GRID_TOLERANCE
+}
+
+/// The ACC logic of a2/a3 (paper Sect. "Action space"); other actions leave it unchanged.
+///
+/// a3: if `v_set < v_des`, `v_set += Δv_set`, else `T_set −= ΔT_set`.
+/// a2: if `T_set < T_max`, `T_set += ΔT_set`, else `v_set −= Δv_set`.
+/// Results are clamped to the grid's ends, so a pruned a2/a3 is a no-op rather than a drift.
+pub fn apply_acc(acc: AccState, action: Action, params: &Params) -> AccState {
+    let mut out = acc;
+    match action {
+        Action::AccUp => {
+            if acc.v_set < params.v_des - GRID_TOLERANCE {
+                out.v_set = (acc.v_set + params.v_set_step).min(params.v_des);
+            } else {
+                out.t_set = (acc.t_set - params.t_set_step).max(params.t_set_min);
+            }
+        }
+        Action::AccDown => {
+            if acc.t_set < params.t_set_max - GRID_TOLERANCE {
+                out.t_set = (acc.t_set + params.t_set_step).min(params.t_set_max);
+            } else {
+                out.v_set = (acc.v_set - params.v_set_step).max(params.v_set_min);
+            }
+        }
+        _ => {}
+    }
+    out
+}
+
+/// A time gap rounded to the ACC's grid `{T_min, T_min + ΔT, …, T_max}`; `None` (no leader, or
+/// standing still) counts as an infinite gap and gives `T_max`.
+pub fn time_gap_on_grid(gap_s: Option<f32>, params: &Params) -> f32 {
+    match gap_s {
+        Some(t) if t.is_finite() => {
+            let k = libm::roundf((t - params.t_set_min) / params.t_set_step).max(0.0);
+            (params.t_set_min + k * params.t_set_step).min(params.t_set_max)
+        }
+        _ => params.t_set_max,
+    }
+}
+
+/// Whether the ego may change into `target` lane now: in that lane, neither the ego (towards its
+/// new leader) nor the new follower (towards the ego) would need IDM braking harder than `a_min`,
+/// and both bumper gaps are at least `min_lane_change_gap`.
+pub fn lane_change_is_safe(scene: &Scene, drivers: &Drivers, params: &Params, target: u8) -> bool {
+    let ok = |n: Option<Neighbour>, accel: &dyn Fn(Neighbour) -> f32| match n {
+        Some(n) => n.gap >= params.min_lane_change_gap && accel(n) >= params.a_min,
+        None => true,
+    };
+    let leader = scene.leader_in_lane(0, target, None, params);
+    let follower = scene.follower_in_lane(0, target, None, params);
+    ok(leader, &|l| idm_towards(scene, drivers, 0, Some(l)))
+        && ok(follower, &|f| {
+            let ego_as_leader = Neighbour { index: 0, gap: f.gap, v: scene.ego.v };
+            idm_towards(scene, drivers, f.index, Some(ego_as_leader))
+        })
+}
+
+/// The unpruned actions of the ego in `scene` (SPEC §3). Never empty: between lanes both a4 and a5
+/// are allowed; centred in a lane a1 always is.
+pub fn legal_actions(scene: &Scene, drivers: &Drivers, params: &Params) -> ActionMask {
+    let mut mask = ActionMask::EMPTY;
+    let ego = &scene.ego;
+    if ego.is_between_lanes() {
+        // Continue or go back: the ego already occupies both lanes, so either is safe.
+        mask.insert(Action::Right);
+        mask.insert(Action::Left);
+        return mask;
+    }
+    mask.insert(Action::Keep);
+    if can_decrease(&scene.acc, params) {
+        mask.insert(Action::AccDown);
+    }
+    if can_increase(&scene.acc, params) {
+        mask.insert(Action::AccUp);
+    }
+    let lane = ego.half_lane / 2;
+    if lane > 0 && lane_change_is_safe(scene, drivers, params, lane - 1) {
+        mask.insert(Action::Right);
+    }
+    if ego.half_lane < MAX_HALF_LANE && lane_change_is_safe(scene, drivers, params, lane + 1) {
+        mask.insert(Action::Left);
+    }
+    mask
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::DriverParams;
+    use crate::scene::VehicleState;
+
+    fn scene(ego: VehicleState, others: &[VehicleState]) -> (Scene, Drivers) {
+        let s = Scene::new(ego, AccState::NORMAL, others).unwrap();
+        let d: heapless::Vec<DriverParams, 20> = others.iter().map(|_| DriverParams::NORMAL).collect();
+        (s, Drivers::new(&d).unwrap())
+    }
+
+    #[test]
+    fn acc_grid_walks_and_stops() {
+        let p = Params::default();
+        let mut acc = AccState::NORMAL; // 25, 1.5
+        acc = apply_acc(acc, Action::AccUp, &p);
+        assert_eq!((acc.v_set, acc.t_set), (25.0, 0.5));
+        assert!(!can_increase(&acc, &p));
+        acc = apply_acc(acc, Action::AccDown, &p);
+        acc = apply_acc(acc, Action::AccDown, &p);
+        assert_eq!((acc.v_set, acc.t_set), (25.0, 2.5));
+        for _ in 0..5 {
+            acc = apply_acc(acc, Action::AccDown, &p);
+        }
+        assert_eq!((acc.v_set, acc.t_set), (15.0, 2.5));
+        assert!(!can_decrease(&acc, &p));
+        acc = apply_acc(acc, Action::AccUp, &p);
+        assert_eq!((acc.v_set, acc.t_set), (17.0, 2.5));
+    }
+
+    #[test]
+    fn time_gap_rounds_to_grid() {
+        let p = Params::default();
+        assert_eq!(time_gap_on_grid(Some(0.1), &p), 0.5);
+        assert_eq!(time_gap_on_grid(Some(0.99), &p), 0.5);
+        assert_eq!(time_gap_on_grid(Some(1.01), &p), 1.5);
+        assert_eq!(time_gap_on_grid(Some(2.2), &p), 2.5);
+        assert_eq!(time_gap_on_grid(Some(9.0), &p), 2.5);
+        assert_eq!(time_gap_on_grid(None, &p), 2.5);
+    }
+
+    #[test]
+    fn road_edges_and_acc_limits_are_pruned() {
+        let p = Params::default();
+        let (s, d) = scene(VehicleState::in_lane(0.0, 20.0, 0), &[]);
+        let m = legal_actions(&s, &d, &p);
+        assert!(!m.contains(Action::Right) && m.contains(Action::Left));
+        let (mut s, d) = scene(VehicleState::in_lane(0.0, 20.0, 3), &[]);
+        s.acc = AccState { v_set: 25.0, t_set: 0.5 };
+        let m = legal_actions(&s, &d, &p);
+        assert!(m.contains(Action::Right) && !m.contains(Action::Left));
+        assert!(!m.contains(Action::AccUp) && m.contains(Action::AccDown));
+        s.acc = AccState { v_set: 15.0, t_set: 2.5 };
+        assert!(!legal_actions(&s, &d, &p).contains(Action::AccDown));
+    }
+
+    #[test]
+    fn between_lanes_only_lane_actions() {
+        let p = Params::default();
+        let ego = VehicleState { x: 0.0, v: 20.0, half_lane: 3, lane_change: 1 };
+        // Even with a car right beside, continuing and reversing are both offered.
+        let (s, d) = scene(ego, &[VehicleState::in_lane(2.0, 20.0, 2)]);
+        let m = legal_actions(&s, &d, &p);
+        assert_eq!(m.len(), 2);
+        assert!(m.contains(Action::Right) && m.contains(Action::Left));
+    }
+
+    #[test]
+    fn short_gaps_are_pruned() {
+        let p = Params::default();
+        let ego = VehicleState::in_lane(0.0, 20.0, 1);
+        // Leader in lane 2 with a bumper gap of 4.7 m (centre distance 8.4 + 4.7), same speed.
+        let (s, d) = scene(ego, &[VehicleState::in_lane(13.1, 20.0, 2)]);
+        assert!(!legal_actions(&s, &d, &p).contains(Action::Left));
+        // Follower in lane 0 with a gap of 4.7 m, same speed.
+        let (s, d) = scene(ego, &[VehicleState::in_lane(-13.1, 20.0, 0)]);
+        assert!(!legal_actions(&s, &d, &p).contains(Action::Right));
+        // A 6 m gap at equal speed passes the gap test but the leader braking test?
+        // Ego toward leader: d* = 32, d = 6: 1.4·(0.5904 − 28.44) ≪ −7: pruned.
+        let (s, d) = scene(ego, &[VehicleState::in_lane(14.4, 20.0, 2)]);
+        assert!(!legal_actions(&s, &d, &p).contains(Action::Left));
+    }
+
+    #[test]
+    fn braking_limit_decides_between_gaps() {
+        let p = Params::default();
+        let ego = VehicleState::in_lane(0.0, 20.0, 1);
+        // Follower in lane 2, same speed, normal driver: ã = 1.4·(0.5904 − (32/d)^2) ≥ −7 needs
+        // (32/d)^2 ≤ 5.5904, d ≥ 13.534 m. Centre distance = d + 8.4.
+        let (s, d) = scene(ego, &[VehicleState::in_lane(-(8.4 + 13.0), 20.0, 2)]);
+        assert!(!legal_actions(&s, &d, &p).contains(Action::Left));
+        let (s, d) = scene(ego, &[VehicleState::in_lane(-(8.4 + 14.0), 20.0, 2)]);
+        assert!(legal_actions(&s, &d, &p).contains(Action::Left));
+        // A fast follower closing in needs a much larger gap.
+        let (s, d) = scene(ego, &[VehicleState::in_lane(-(8.4 + 14.0), 30.0, 2)]);
+        assert!(!legal_actions(&s, &d, &p).contains(Action::Left));
+    }
+
+    #[test]
+    fn action_indices_and_names() {
+        for (i, a) in Action::ALL.iter().enumerate() {
+            assert_eq!(a.index(), i);
+            assert_eq!(Action::from_index(i), Some(*a));
+        }
+        assert_eq!(Action::from_index(5), None);
+        assert_eq!(ActionMask::ALL.len(), 5);
+        assert_eq!(ActionMask::ALL.iter().count(), 5);
+    }
+}

@@ -1,0 +1,209 @@
+//! MOBIL, paper Eq. (11): the lane-change model of the surrounding vehicles, shared with the ego's
+//! rule-based baselines.
+//!
+//! A change of vehicle `e` from its lane to a target lane is *safe* when the new follower `n` would
+//! not have to brake harder than `b_safe` (of the changing driver): `ã_n > −b_safe`; it is *wanted*
+//! when `ã_e − a_e + p·((ã_n − a_n) + (ã_o − a_o)) > a_th`. All accelerations are noise-free IDM
+//! ([`crate::idm`]) without the `b_max` limit, so an overlap in the target lane (a huge braking
+//! demand) always fails. If both sides qualify, the larger incentive wins; on an exact tie, right.
+//!
+//! Choices where SPEC is silent: only a vehicle centred in a lane evaluates a change (one already
+//! between lanes finishes it); the new follower's current acceleration `a_n` is taken towards its
+//! leader in the target lane.
+
+use crate::idm::{self, Leader};
+use crate::params::Params;
+use crate::scene::{Drivers, MAX_HALF_LANE, Neighbour, Scene};
+
+/// The two numbers MOBIL computes for one candidate change.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneChangeEvaluation {
+    /// The safety criterion `ã_n > −b_safe` holds (true with no new follower).
+    pub safe: bool,
+    /// The incentive `ã_e − a_e + p·((ã_n − a_n) + (ã_o − a_o))` (m/s²).
+    pub incentive: f32,
+    /// The changing driver's threshold `a_th` (m/s²).
+    pub threshold: f32,
+}
+
+impl LaneChangeEvaluation {
+    /// Whether MOBIL makes this change: safe and the incentive exceeds the threshold.
+    pub fn wanted(&self) -> bool {
+        self.safe && self.incentive > self.threshold
+    }
+}
+
+/// IDM acceleration of vehicle `i` towards `leader` (noise-free, unclamped).
+pub fn idm_towards(
+    scene: &Scene,
+    drivers: &Drivers,
+    i: usize,
+    leader: Option<Neighbour>,
+) -> f32 {
+    let driver = drivers.driver(scene, i);
+    idm::acceleration(&driver, scene.vehicle(i).v, leader.map(|l| Leader { gap: l.gap, v: l.v }))
+}
+
+/// Vehicle `r` as the leader of the follower `f` found by a lane query from `r`.
+fn as_leader_of(scene: &Scene, r: usize, f: Neighbour) -> Neighbour {
+    Neighbour { index: r, gap: f.gap, v: scene.vehicle(r).v }
+}
+
+/// Evaluates a change of vehicle `r` from its lane to the adjacent lane in direction `dir`
+/// (`+1` left, `-1` right). `None` when `r` is between lanes or the target is off the road.
+pub fn evaluate(
+    scene: &Scene,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+    dir: i8,
+) -> Option<LaneChangeEvaluation> {
+    let me = scene.vehicle(r);
+    if me.is_between_lanes() {
+        return None;
+    }
+    let target_half = me.half_lane as i16 + 2 * dir as i16;
+    if !(0..=MAX_HALF_LANE as i16).contains(&target_half) {
+        return None;
+    }
+    let (lane, target) = (me.half_lane / 2, (target_half / 2) as u8);
+    let driver = drivers.driver(scene, r);
+
+    let a_e = idm_towards(scene, drivers, r, scene.leader_in_lane(r, lane, None, params));
+    let a_e_new = idm_towards(scene, drivers, r, scene.leader_in_lane(r, target, None, params));
+
+    let (mut safe, mut follower_gain) = (true, 0.0);
+    if let Some(n) = scene.follower_in_lane(r, target, None, params) {
+        let a_n_new = idm_towards(scene, drivers, n.index, Some(as_leader_of(scene, r, n)));
+        let a_n = idm_towards(
+            scene,
+            drivers,
+            n.index,
+            scene.leader_in_lane(n.index, target, Some(r), params),
+        );
+        safe = a_n_new > -driver.b_safe;
+        follower_gain += a_n_new - a_n;
+    }
+    if let Some(o) = scene.follower_in_lane(r, lane, None, params) {
+        let a_o = idm_towards(scene, drivers, o.index, Some(as_leader_of(scene, r, o)));
+        let a_o_new =
+            idm_towards(scene, drivers, o.index, scene.leader_in_lane(o.index, lane, Some(r), params));
+        follower_gain += a_o_new - a_o;
+    }
+    Some(LaneChangeEvaluation {
+        safe,
+        incentive: a_e_new - a_e + driver.politeness * follower_gain,
+        threshold: driver.a_threshold,
+    })
+}
+
+/// MOBIL's decision for vehicle `r`: the direction of the change it makes (`+1` left, `-1`
+/// right), or `None` to stay. Between lanes it is `None`: the ongoing change simply completes.
+pub fn decide(scene: &Scene, drivers: &Drivers, params: &Params, r: usize) -> Option<i8> {
+    let mut best: Option<(i8, f32)> = None;
+    for dir in [-1i8, 1] {
+        if let Some(e) = evaluate(scene, drivers, params, r, dir) {
+            if e.wanted() && best.is_none_or(|(_, g)| e.incentive > g) {
+                best = Some((dir, e.incentive));
+            }
+        }
+    }
+    best.map(|(d, _)| d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::DriverParams;
+    use crate::scene::{AccState, VehicleState};
+
+    /// A surrounding car (index 1) in lane 1 at x = 0, 20 m/s, normal driver.
+    fn setup(others: &[(VehicleState, DriverParams)]) -> (Scene, Drivers) {
+        let ego = VehicleState::in_lane(-500.0, 20.0, 3);
+        let vs: heapless::Vec<VehicleState, 20> = others.iter().map(|o| o.0).collect();
+        let ds: heapless::Vec<DriverParams, 20> = others.iter().map(|o| o.1).collect();
+        (Scene::new(ego, AccState::NORMAL, &vs).unwrap(), Drivers::new(&ds).unwrap())
+    }
+
+    const N: DriverParams = DriverParams::NORMAL;
+
+    #[test]
+    fn slow_leader_with_free_left_lane_changes_left() {
+        let p = Params::default();
+        let me = VehicleState::in_lane(0.0, 20.0, 1);
+        let slow = VehicleState::in_lane(30.0, 15.0, 1);
+        let (s, d) = setup(&[(me, N), (slow, N)]);
+        // a_e: d = 25.2, Δv = 5: d* = 2 + 30 + 100/(2·1.6733201) = 61.880715
+        //   1.4·(1 − 0.4096 − (61.880715/25.2)^2) = 1.4·(0.5904 − 6.029868) = −7.615255
+        // ã_e (empty left lane): 0.82656. Right lane 0 is empty too: same ã_e, equal gains.
+        // No followers anywhere: incentive = 0.82656 + 7.615255 = 8.441815 > 0.1.
+        let left = evaluate(&s, &d, &p, 1, 1).unwrap();
+        assert!(left.safe);
+        assert!((left.incentive - 8.441_815).abs() < 1e-3, "{}", left.incentive);
+        let right = evaluate(&s, &d, &p, 1, -1).unwrap();
+        assert_eq!(left, right);
+        // Equal incentives: the tie goes right.
+        assert_eq!(decide(&s, &d, &p, 1), Some(-1));
+    }
+
+    #[test]
+    fn unsafe_follower_blocks_the_change() {
+        let p = Params::default();
+        let me = VehicleState::in_lane(0.0, 20.0, 1);
+        let slow = VehicleState::in_lane(30.0, 15.0, 1);
+        // A fast car in lane 2, 10 m behind (gap 5.2 m) at 30 m/s.
+        let fast = VehicleState::in_lane(-10.0, 30.0, 2);
+        let (s, d) = setup(&[(me, N), (slow, N), (fast, N)]);
+        let e = evaluate(&s, &d, &p, 1, 1).unwrap();
+        // ã_n: v = 30, Δv = 10, d = 5.2: d* = 2 + 45 + 300/3.3466402 = 136.642145; the braking
+        // term 1.4·(136.642145/5.2)^2 ≈ 966.7 far exceeds b_safe = 2.
+        assert!(!e.safe);
+        assert!(!e.wanted());
+        // Lane 0 is free, so it goes right instead.
+        assert_eq!(decide(&s, &d, &p, 1), Some(-1));
+    }
+
+    #[test]
+    fn no_incentive_without_a_slow_leader() {
+        let p = Params::default();
+        let me = VehicleState::in_lane(0.0, 20.0, 1);
+        let (s, d) = setup(&[(me, N)]);
+        let e = evaluate(&s, &d, &p, 1, 1).unwrap();
+        assert_eq!(e.incentive, 0.0);
+        assert_eq!(decide(&s, &d, &p, 1), None);
+    }
+
+    #[test]
+    fn politeness_counts_old_follower() {
+        let p = Params::default();
+        // me at 0 (20 m/s) with a leader 100 m ahead at 20; old follower 30 m behind at 25 m/s.
+        // Moving left frees the follower; a timid driver (p = 0.1) weighs that.
+        let me = VehicleState::in_lane(0.0, 20.0, 1);
+        let lead = VehicleState::in_lane(100.0, 20.0, 1);
+        let follower = VehicleState::in_lane(-30.0, 25.0, 1);
+        let mut polite = N;
+        polite.politeness = 0.5;
+        let (s, d) = setup(&[(me, polite), (lead, N), (follower, N)]);
+        let e = evaluate(&s, &d, &p, 1, 1).unwrap();
+        // ã_e − a_e: a_e toward lead (d = 95.2, Δv = 0): d* = 32, 1.4·(0.5904 − 0.112992) =
+        //   0.668371; ã_e = 0.82656, difference 0.158189.
+        // a_o toward me (d = 25.2, v = 25, Δv = 5): d* = 2 + 37.5 + 125/3.3466402 = 76.851,
+        //   1.4·(1 − 1 − (76.851/25.2)^2) = −13.0206; ã_o toward lead (d = 125.2):
+        //   d* = 2 + 37.5 + 125/3.3466402 = 76.851; 1.4·(0 − 0.376784) = −0.527498.
+        // incentive = 0.158189 + 0.5·(−0.527498 + 13.0206) = 6.4047
+        assert!((e.incentive - 6.4047).abs() < 2e-3, "{}", e.incentive);
+    }
+
+    #[test]
+    fn between_lanes_does_not_evaluate() {
+        let p = Params::default();
+        let me = VehicleState { x: 0.0, v: 20.0, half_lane: 3, lane_change: 1 };
+        let (s, d) = setup(&[(me, N)]);
+        assert!(evaluate(&s, &d, &p, 1, 1).is_none());
+        assert_eq!(decide(&s, &d, &p, 1), None);
+        // Off the road.
+        let me = VehicleState::in_lane(0.0, 20.0, 0);
+        let (s, d) = setup(&[(me, N)]);
+        assert!(evaluate(&s, &d, &p, 1, -1).is_none());
+    }
+}

@@ -1,0 +1,389 @@
+//! The generative model `G(s, a) -> (s', r)` (paper Sect. "Generative model"): one 0.75 s step
+//! of the whole road under an ego action, with the surrounding vehicles' speed noise.
+//!
+//! One step, in this order (the order is part of the model, so it is fixed and documented):
+//! 1. **Ego action.** a2/a3 move the ACC setpoint ([`crate::action::apply_acc`]). a4/a5 move the
+//!    ego half a lane (start, continue or reverse a change) and reset the ACC to `v_set = v_des`
+//!    and `T_set` = the actual time gap to the leader in the lanes it then occupies, rounded to the
+//!    grid ([`crate::action::time_gap_on_grid`]).
+//! 2. **Surrounding lane changes.** In index order, each car between lanes moves on by half a lane;
+//!    each centred car asks MOBIL ([`crate::mobil::decide`]) and, if it changes, moves half a lane
+//!    at once. Moving at once means later cars (and the longitudinal step) already see it in both
+//!    lanes, so two cars never merge into the same gap in one step.
+//! 3. **Longitudinal accelerations** on that lateral configuration: IDM towards the leader in the
+//!    occupied lanes (Eq. (8)), plus `(σ_vel/Δt)·w` for surrounding cars (Eq. (10)); then
+//!    `v̇ ≥ −b_max`. Every surrounding car draws exactly one normal per step, in index order, so the
+//!    noise sequence does not depend on what the ego does.
+//! 4. **Noise cap.** Processing vehicles front to back, a surrounding car's acceleration is capped so
+//!    that after the step its bumper gap to its leader's *new* position is at least
+//!    `noise_min_gap`: the noise can never create a collision (SPEC §2). The ego is not capped.
+//! 5. **Integration** with constant acceleration (Eqs. (12)–(13)); a vehicle whose speed would go
+//!    negative stops within the step at the point where its speed reaches 0.
+//! 6. **Reward** `1 − |v_ego − v_des|/v_des`, plus `c_lc` if the ego initiated or reversed a lane
+//!    change; in the exit case, reaching `x ≥ x_exit` is terminal and adds `γ/(1−γ)` if the ego is
+//!    centred in lane 0.
+
+use crate::action::{self, Action, ActionMask};
+use crate::error::Error;
+use crate::mobil::{self, idm_towards};
+use crate::params::Params;
+use crate::rng::Rng;
+use crate::scene::{Drivers, MAX_HALF_LANE, N_MAX, Scene};
+
+/// Which of the paper's two test cases the model runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Case {
+    /// Continuous highway driving: 200 steps, never terminal.
+    Continuous,
+    /// Highway exit: terminal when the ego reaches `x_exit`; success if it is then in lane 0.
+    Exit,
+}
+
+impl Case {
+    /// Lower-case name, as used by the CLI.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Case::Continuous => "continuous",
+            Case::Exit => "exit",
+        }
+    }
+}
+
+/// What one step of the generative model produced besides the new state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transition {
+    /// Reward `r = R(s, a, s')`, terminal reward included.
+    pub reward: f32,
+    /// The new state is terminal.
+    pub terminal: bool,
+    /// The ego overlaps another vehicle in the new state.
+    pub ego_collision: bool,
+    /// The ego initiated or reversed a lane change (and paid `c_lc`).
+    pub lane_change_started: bool,
+}
+
+/// The generative model `G` for one case and parameter set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GenerativeModel {
+    params: Params,
+    case: Case,
+}
+
+/// Position change and new speed after `dt` at constant acceleration `a`, stopping at `v = 0`.
+pub fn integrate(v: f32, a: f32, dt: f32) -> (f32, f32) {
+    let v_new = v + a * dt;
+    if v_new >= 0.0 {
+        (v * dt + 0.5 * a * dt * dt, v_new)
+    } else if a < 0.0 {
+        (v * v / (-2.0 * a), 0.0)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// The largest acceleration that moves a vehicle at speed `v` by at most `allowed` metres in `dt`.
+fn acceleration_cap(v: f32, allowed: f32, dt: f32) -> f32 {
+    if allowed >= 0.5 * v * dt {
+        // Still moving (or just stopping) at the end of the step.
+        2.0 * (allowed - v * dt) / (dt * dt)
+    } else if allowed > 0.0 {
+        // Stops within the step after exactly `allowed` metres: v² / (2|a|) = allowed.
+        -(v * v) / (2.0 * allowed)
+    } else {
+        f32::MIN
+    }
+}
+
+impl GenerativeModel {
+    /// A model for `case` with validated `params`.
+    pub fn new(params: Params, case: Case) -> Result<Self, Error> {
+        params.validate()?;
+        Ok(Self { params, case })
+    }
+
+    /// The paper's model for `case`.
+    pub fn paper(case: Case) -> Self {
+        Self { params: Params::default(), case }
+    }
+
+    /// The model's parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The model's case.
+    pub fn case(&self) -> Case {
+        self.case
+    }
+
+    /// Checks a state and its driver table.
+    pub fn validate(&self, scene: &Scene, drivers: &Drivers) -> Result<(), Error> {
+        scene.validate(&self.params)?;
+        drivers.validate(scene)
+    }
+
+    /// The unpruned actions in `scene` ([`action::legal_actions`]), after validating the input.
+    pub fn legal_actions(&self, scene: &Scene, drivers: &Drivers) -> Result<ActionMask, Error> {
+        self.validate(scene, drivers)?;
+        Ok(action::legal_actions(scene, drivers, &self.params))
+    }
+
+    /// One step `s' ~ G(s, a)`, in place. The input is validated first; on an error `scene` is
+    /// unchanged. A pruned action is an error ([`Error::ActionNotAllowed`]), as is a terminal state.
+    pub fn step(
+        &self,
+        scene: &mut Scene,
+        drivers: &Drivers,
+        action: Action,
+        rng: &mut Rng,
+    ) -> Result<Transition, Error> {
+        self.validate(scene, drivers)?;
+        if scene.terminal {
+            return Err(Error::TerminalState);
+        }
+        if !action::legal_actions(scene, drivers, &self.params).contains(action) {
+            return Err(Error::ActionNotAllowed(action));
+        }
+        Ok(self.step_unchecked(scene, drivers, action, rng))
+    }
+
+    /// [`Self::step`] without validation, for callers that only step states the model itself
+    /// produced from a validated one (the search). Never panics; on invalid input the result is
+    /// meaningless but finite-time.
+    pub fn step_unchecked(
+        &self,
+        scene: &mut Scene,
+        drivers: &Drivers,
+        action: Action,
+        rng: &mut Rng,
+    ) -> Transition {
+        let p = &self.params;
+        let lane_change_started = self.apply_ego_action(scene, action);
+        self.surrounding_lane_changes(scene, drivers);
+        self.longitudinal(scene, drivers, rng);
+
+        let v = scene.ego.v;
+        let mut reward = 1.0 - libm::fabsf(v - p.v_des) / p.v_des;
+        if lane_change_started {
+            reward += p.c_lane_change;
+        }
+        let mut terminal = false;
+        if self.case == Case::Exit && scene.ego.x >= p.x_exit {
+            terminal = true;
+            if scene.ego.half_lane == 0 {
+                reward += p.exit_reward();
+            }
+        }
+        scene.terminal = terminal;
+        Transition { reward, terminal, ego_collision: scene.ego_collides(p), lane_change_started }
+    }
+
+    /// Step 1: the ego's action. Returns whether a lane change was initiated or reversed.
+    fn apply_ego_action(&self, scene: &mut Scene, action: Action) -> bool {
+        let p = &self.params;
+        let Some(dir) = action.lane_direction() else {
+            scene.acc = action::apply_acc(scene.acc, action, p);
+            return false;
+        };
+        let started = scene.ego.lane_change != dir;
+        let half = (scene.ego.half_lane as i16 + dir as i16).clamp(0, MAX_HALF_LANE as i16) as u8;
+        scene.ego.half_lane = half;
+        scene.ego.lane_change = if half % 2 == 1 { dir } else { 0 };
+        scene.acc.v_set = p.v_des;
+        scene.acc.t_set = action::time_gap_on_grid(scene.ego_time_gap(p), p);
+        started
+    }
+
+    /// Step 2: lane changes of the surrounding vehicles.
+    fn surrounding_lane_changes(&self, scene: &mut Scene, drivers: &Drivers) {
+        for i in 1..scene.len() {
+            let car = *scene.vehicle(i);
+            let dir = if car.is_between_lanes() {
+                Some(car.lane_change)
+            } else {
+                mobil::decide(scene, drivers, &self.params, i)
+            };
+            if let Some(dir) = dir {
+                let car = scene.vehicle_mut(i);
+                car.half_lane = (car.half_lane as i16 + dir as i16).clamp(0, MAX_HALF_LANE as i16) as u8;
+                car.lane_change = if car.half_lane % 2 == 1 { dir } else { 0 };
+            }
+        }
+    }
+
+    /// Steps 3–5: accelerations, noise, the noise cap and integration.
+    fn longitudinal(&self, scene: &mut Scene, drivers: &Drivers, rng: &mut Rng) {
+        let p = &self.params;
+        let n = scene.len();
+        let mut accel = [0.0f32; N_MAX + 1];
+        let mut leader = [usize::MAX; N_MAX + 1];
+        for i in 0..n {
+            let l = scene.leader(i, p);
+            leader[i] = l.map_or(usize::MAX, |l| l.index);
+            let mut a = idm_towards(scene, drivers, i, l);
+            if i > 0 {
+                a += p.sigma_vel / p.dt * rng.normal();
+            }
+            accel[i] = a.max(-p.b_max);
+        }
+
+        // Front to back, so each leader's new position is known before its follower's cap.
+        let mut order = [0usize; N_MAX + 1];
+        for (k, o) in order.iter_mut().enumerate().take(n) {
+            *o = k;
+        }
+        let ahead = |s: &Scene, a: usize, b: usize| {
+            let (xa, xb) = (s.vehicle(a).x, s.vehicle(b).x);
+            xa > xb || (xa == xb && a > b)
+        };
+        for k in 1..n {
+            let mut j = k;
+            while j > 0 && ahead(scene, order[j], order[j - 1]) {
+                order.swap(j, j - 1);
+                j -= 1;
+            }
+        }
+
+        let mut new_x = [0.0f32; N_MAX + 1];
+        let mut new_v = [0.0f32; N_MAX + 1];
+        let mut done = [false; N_MAX + 1];
+        for &i in order.iter().take(n) {
+            let me = *scene.vehicle(i);
+            let mut a = accel[i];
+            let l = leader[i];
+            if i > 0 && l < n && done[l] {
+                let half = 0.5 * (scene.length(i, p) + scene.length(l, p));
+                let allowed = new_x[l] - me.x - half - p.noise_min_gap;
+                a = a.min(acceleration_cap(me.v, allowed, p.dt));
+            }
+            let (dx, v) = integrate(me.v, a, p.dt);
+            new_x[i] = me.x + dx;
+            new_v[i] = v;
+            done[i] = true;
+        }
+        for i in 0..n {
+            let car = scene.vehicle_mut(i);
+            car.x = new_x[i];
+            car.v = new_v[i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::DriverParams;
+    use crate::scene::{AccState, VehicleState};
+
+    fn model(case: Case) -> GenerativeModel {
+        GenerativeModel::paper(case)
+    }
+
+    #[test]
+    fn integrate_stops_at_zero() {
+        let (dx, v) = integrate(2.0, -8.0, 0.75);
+        assert_eq!(v, 0.0);
+        assert!((dx - 0.25).abs() < 1e-6);
+        let (dx, v) = integrate(20.0, 1.0, 0.75);
+        assert!((dx - (15.0 + 0.28125)).abs() < 1e-5 && (v - 20.75).abs() < 1e-6);
+    }
+
+    #[test]
+    fn cap_gives_the_allowed_displacement() {
+        for (v, allowed) in [(20.0f32, 10.0f32), (20.0, 3.0), (5.0, 30.0), (0.0, 1.0)] {
+            let a = acceleration_cap(v, allowed, 0.75);
+            let (dx, _) = integrate(v, a, 0.75);
+            assert!((dx - allowed).abs() < 1e-3, "v {v} allowed {allowed}: dx {dx}");
+        }
+        let (dx, v) = integrate(20.0, acceleration_cap(20.0, -1.0, 0.75), 0.75);
+        assert_eq!((dx, v), (0.0, 0.0));
+    }
+
+    #[test]
+    fn empty_road_reward_and_ego_has_no_noise() {
+        let m = model(Case::Continuous);
+        let mut s = Scene::new(VehicleState::in_lane(0.0, 25.0, 1), AccState::NORMAL, &[]).unwrap();
+        let t = m.step(&mut s, &Drivers::default(), Action::Keep, &mut Rng::from_seed(1)).unwrap();
+        assert_eq!(t.reward, 1.0);
+        assert_eq!(s.ego.v, 25.0);
+        assert!((s.ego.x - 18.75).abs() < 1e-5);
+    }
+
+    #[test]
+    fn lane_change_takes_two_steps_and_costs_once() {
+        let m = model(Case::Continuous);
+        let mut s = Scene::new(VehicleState::in_lane(0.0, 25.0, 1), AccState::NORMAL, &[]).unwrap();
+        let d = Drivers::default();
+        let mut rng = Rng::from_seed(1);
+        let t = m.step(&mut s, &d, Action::Left, &mut rng).unwrap();
+        assert!(t.lane_change_started && (t.reward - 0.97).abs() < 1e-6);
+        assert_eq!((s.ego.half_lane, s.ego.lane_change), (3, 1));
+        // No leader: T_set = T_max.
+        assert_eq!(s.acc, AccState { v_set: 25.0, t_set: 2.5 });
+        let t = m.step(&mut s, &d, Action::Left, &mut rng).unwrap();
+        assert!(!t.lane_change_started);
+        assert_eq!((s.ego.half_lane, s.ego.lane_change), (4, 0));
+        // Reversal costs again.
+        m.step(&mut s, &d, Action::Left, &mut rng).unwrap();
+        let t = m.step(&mut s, &d, Action::Right, &mut rng).unwrap();
+        assert!(t.lane_change_started);
+        assert_eq!((s.ego.half_lane, s.ego.lane_change), (4, 0));
+        // A keep between lanes is pruned: typed error, state unchanged.
+        m.step(&mut s, &d, Action::Left, &mut rng).unwrap();
+        let before = s.clone();
+        assert_eq!(
+            m.step(&mut s, &d, Action::Keep, &mut rng),
+            Err(Error::ActionNotAllowed(Action::Keep))
+        );
+        assert_eq!(s, before);
+    }
+
+    #[test]
+    fn exit_reward_only_in_lane_zero() {
+        let m = model(Case::Exit);
+        let d = Drivers::default();
+        let mut rng = Rng::from_seed(1);
+        for (lane, bonus) in [(0u8, 19.0f32), (1, 0.0)] {
+            let mut s =
+                Scene::new(VehicleState::in_lane(990.0, 25.0, lane), AccState::NORMAL, &[]).unwrap();
+            let t = m.step(&mut s, &d, Action::Keep, &mut rng).unwrap();
+            assert!(t.terminal && s.terminal);
+            assert!((t.reward - (1.0 + bonus)).abs() < 1e-4);
+            assert_eq!(m.step(&mut s, &d, Action::Keep, &mut rng), Err(Error::TerminalState));
+        }
+    }
+
+    #[test]
+    fn noise_cannot_push_a_car_into_its_leader() {
+        let m = model(Case::Continuous);
+        let ego = VehicleState::in_lane(-1000.0, 20.0, 3);
+        // A stopped car, and an aggressive car 6 m behind it at 15 m/s.
+        let others = [VehicleState::in_lane(100.0, 0.0, 0), VehicleState::in_lane(89.2, 15.0, 0)];
+        let d = Drivers::new(&[DriverParams::NORMAL, DriverParams::AGGRESSIVE]).unwrap();
+        for seed in 0..200 {
+            let mut s = Scene::new(ego, AccState::NORMAL, &others).unwrap();
+            let mut rng = Rng::from_seed(seed);
+            for _ in 0..10 {
+                m.step(&mut s, &d, Action::Keep, &mut rng).unwrap();
+                assert!(!s.any_collision(m.params()), "seed {seed}: {:?}", s.others);
+                assert!(s.others.iter().all(|c| c.v >= 0.0 && c.x.is_finite()));
+            }
+        }
+    }
+
+    #[test]
+    fn bad_input_is_rejected() {
+        let m = model(Case::Continuous);
+        let mut s = Scene::new(VehicleState::in_lane(0.0, 25.0, 1), AccState::NORMAL, &[]).unwrap();
+        let mut rng = Rng::from_seed(1);
+        s.ego.x = f32::INFINITY;
+        assert!(m.step(&mut s, &Drivers::default(), Action::Keep, &mut rng).is_err());
+        s.ego.x = 0.0;
+        let d = Drivers::new(&[DriverParams::NORMAL]).unwrap();
+        assert_eq!(
+            m.step(&mut s, &d, Action::Keep, &mut rng),
+            Err(Error::DriverCountMismatch)
+        );
+        assert!(GenerativeModel::new(Params { dt: 0.0, ..Params::default() }, Case::Exit).is_err());
+    }
+}

@@ -1,0 +1,116 @@
+//! The seeded random-number generator.
+//!
+//! Every random choice in zerodrive flows from one [`Rng`], a PCG-32 stream (`rand_pcg`), so the
+//! same seed gives the same bits on every platform. Normal variates use the Box–Muller transform
+//! computed with `libm` (no `std`); each call consumes exactly two 32-bit outputs, so how many
+//! numbers a step draws never depends on their values.
+
+use rand_core::RngCore;
+use rand_pcg::Pcg32;
+
+/// A seeded, reproducible random-number generator.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Rng {
+    inner: Pcg32,
+}
+
+impl Rng {
+    /// A generator seeded from one 64-bit seed (stream 0).
+    pub fn from_seed(seed: u64) -> Self {
+        Self::with_stream(seed, 0)
+    }
+
+    /// A generator on stream `stream` of `seed`: different streams are independent sequences,
+    /// used to give the traffic and an agent their own random numbers.
+    pub fn with_stream(seed: u64, stream: u64) -> Self {
+        // Mixing the seed first makes neighbouring seeds (1, 2, 3…) start far apart.
+        let state = splitmix64(seed);
+        Self {
+            inner: Pcg32::new(state, splitmix64(stream ^ 0xda3e_39cb_94b9_5bdb)),
+        }
+    }
+
+    /// The next 32 random bits.
+    pub fn next_u32(&mut self) -> u32 {
+        self.inner.next_u32()
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.inner.next_u64()
+    }
+
+    /// Uniform in `[0, 1)` with 24 bits of resolution.
+    pub fn uniform(&mut self) -> f32 {
+        (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+    }
+
+    /// Uniform in `(0, 1]`, safe as the argument of a logarithm.
+    fn uniform_open0(&mut self) -> f32 {
+        ((self.next_u32() >> 8) + 1) as f32 * (1.0 / 16_777_216.0)
+    }
+
+    /// Uniform integer in `0..n` (`n > 0`; `n == 0` gives 0). Uses the widening-multiply method,
+    /// whose bias (at most n / 2^32) is irrelevant for the small `n` used here.
+    pub fn below(&mut self, n: u32) -> u32 {
+        ((self.next_u32() as u64 * n as u64) >> 32) as u32
+    }
+
+    /// A standard normal variate, N(0, 1).
+    pub fn normal(&mut self) -> f32 {
+        let u1 = self.uniform_open0();
+        let u2 = self.uniform();
+        libm::sqrtf(-2.0 * libm::logf(u1)) * libm::cosf(core::f32::consts::TAU * u2)
+    }
+}
+
+/// SplitMix64, a bijective 64-bit mixer: turns structured seeds into well-spread ones.
+pub fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_seed_same_bits_and_streams_differ() {
+        let mut a = Rng::with_stream(7, 1);
+        let mut b = Rng::with_stream(7, 1);
+        let mut c = Rng::with_stream(7, 2);
+        let xs: [u32; 4] = core::array::from_fn(|_| a.next_u32());
+        let ys: [u32; 4] = core::array::from_fn(|_| b.next_u32());
+        let zs: [u32; 4] = core::array::from_fn(|_| c.next_u32());
+        assert_eq!(xs, ys);
+        assert_ne!(xs, zs);
+    }
+
+    #[test]
+    fn normal_has_unit_moments() {
+        let mut rng = Rng::from_seed(3);
+        let n = 100_000;
+        let (mut s, mut s2) = (0.0f64, 0.0f64);
+        for _ in 0..n {
+            let x = rng.normal() as f64;
+            assert!(x.is_finite());
+            s += x;
+            s2 += x * x;
+        }
+        let mean = s / n as f64;
+        let var = s2 / n as f64 - mean * mean;
+        assert!(mean.abs() < 0.02, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.02, "var {var}");
+    }
+
+    #[test]
+    fn below_stays_in_range() {
+        let mut rng = Rng::from_seed(5);
+        for n in 1..50 {
+            assert!(rng.below(n) < n);
+        }
+        assert_eq!(rng.below(0), 0);
+    }
+}

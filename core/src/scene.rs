@@ -1,0 +1,398 @@
+//! The physical state of the road: the ego truck and up to [`N_MAX`] surrounding cars.
+//!
+//! A [`Scene`] holds only what changes from step to step (positions, speeds, lanes, the ego's ACC
+//! setpoint). The surrounding drivers' parameters do not change during an episode or a search, so
+//! they live apart in [`Drivers`]; this keeps a search-tree node small and lets the belief (the
+//! particle filter) supply the drivers without touching the state.
+//!
+//! Lateral positions are kept in *half lanes* (`0` = centre of lane 0, the rightmost; `1` = between
+//! lanes 0 and 1; … `6` = centre of lane 3) because a lane change moves exactly half a lane per step
+//! (SPEC §2). A vehicle between two lanes counts as present in both for every query.
+//!
+//! Vehicle index `0` is the ego; index `i ≥ 1` is `others[i − 1]`. Where two vehicles share the same
+//! `x`, the one with the larger index counts as ahead, so "ahead" is a strict total order.
+
+use heapless::Vec;
+
+use crate::error::{Error, Quantity, check_range};
+use crate::params::{DriverParams, Params};
+
+/// Number of lanes of the highway.
+pub const LANES: u8 = 4;
+/// Largest half-lane index (centre of the leftmost lane).
+pub const MAX_HALF_LANE: u8 = 2 * (LANES - 1);
+/// Fixed capacity for surrounding vehicles, `N_max`.
+pub const N_MAX: usize = 20;
+/// Largest `|x|` a state may hold (m); beyond it `f32` loses the centimetre resolution the model
+/// needs.
+pub const MAX_ABS_POSITION: f32 = 1.0e5;
+/// Largest speed a state may hold (m/s).
+pub const MAX_SPEED: f32 = 100.0;
+
+/// Physical state of one vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleState {
+    /// Longitudinal position of the vehicle's centre (m).
+    pub x: f32,
+    /// Longitudinal speed `v_x` (m/s), never negative.
+    pub v: f32,
+    /// Lateral position in half lanes, `0..=MAX_HALF_LANE`; odd means between two lanes.
+    pub half_lane: u8,
+    /// Direction of the ongoing lane change: `+1` left, `-1` right, `0` none. Non-zero exactly
+    /// when the vehicle is between lanes.
+    pub lane_change: i8,
+}
+
+impl VehicleState {
+    /// A vehicle centred in `lane` with no lane change going on.
+    pub const fn in_lane(x: f32, v: f32, lane: u8) -> Self {
+        Self { x, v, half_lane: 2 * lane, lane_change: 0 }
+    }
+
+    /// Lateral position `y` in lane units (lane centres at integers).
+    pub fn y(&self) -> f32 {
+        self.half_lane as f32 * 0.5
+    }
+
+    /// Whether the vehicle is between two lanes.
+    pub fn is_between_lanes(&self) -> bool {
+        self.half_lane % 2 == 1
+    }
+
+    /// The lanes the vehicle occupies, lowest first (the same lane twice when centred).
+    pub fn lanes(&self) -> (u8, u8) {
+        (self.half_lane / 2, self.half_lane.div_ceil(2))
+    }
+
+    /// Whether the vehicle occupies `lane`.
+    pub fn occupies(&self, lane: u8) -> bool {
+        let (lo, hi) = self.lanes();
+        lane == lo || lane == hi
+    }
+
+    /// Lateral speed sign `sgn(v_y)`: `+1` moving left, `-1` moving right, `0` none.
+    pub fn lateral_sign(&self) -> f32 {
+        self.lane_change as f32
+    }
+
+    /// Checks finiteness and ranges, and that `lane_change` agrees with `half_lane`.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_range(self.x, -MAX_ABS_POSITION, MAX_ABS_POSITION, Quantity::Position)?;
+        check_range(self.v, 0.0, MAX_SPEED, Quantity::Speed)?;
+        if self.half_lane > MAX_HALF_LANE {
+            return Err(Error::OutOfRange(Quantity::Lane));
+        }
+        let consistent = match self.lane_change {
+            0 => !self.is_between_lanes(),
+            -1 | 1 => self.is_between_lanes(),
+            _ => false,
+        };
+        if consistent { Ok(()) } else { Err(Error::OutOfRange(Quantity::LaneChangeDirection)) }
+    }
+}
+
+/// The ego's ACC setpoint, its driver state `s_0^d` (paper Sect. "Action space").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccState {
+    /// Set speed `v_set` (m/s), on the grid `v_set_min + k·Δv_set` up to `v_des`.
+    pub v_set: f32,
+    /// Set time gap `T_set` (s), on the grid `{T_min, T_min + ΔT, …, T_max}`.
+    pub t_set: f32,
+}
+
+impl AccState {
+    /// The setpoint of a "normal" driver, where every episode starts.
+    pub const NORMAL: Self =
+        Self { v_set: DriverParams::NORMAL.v_set, t_set: DriverParams::NORMAL.t_set };
+
+    /// Checks the setpoint against the ACC's range.
+    pub fn validate(&self, params: &Params) -> Result<(), Error> {
+        const TOL: f32 = 1e-3;
+        check_range(self.v_set, params.v_set_min - TOL, params.v_des + TOL, Quantity::SetSpeed)?;
+        check_range(
+            self.t_set,
+            params.t_set_min - TOL,
+            params.t_set_max + TOL,
+            Quantity::SetTimeGap,
+        )
+    }
+}
+
+/// The full physical state `s^p` plus the ego driver state and the terminal flag.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The ego truck.
+    pub ego: VehicleState,
+    /// The ego's ACC setpoint.
+    pub acc: AccState,
+    /// Surrounding cars; their drivers are the entries of [`Drivers`] at the same index.
+    pub others: Vec<VehicleState, N_MAX>,
+    /// `s_term`: the state is terminal (the exit has been reached).
+    pub terminal: bool,
+}
+
+/// A neighbour found by a lane query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Neighbour {
+    /// Vehicle index (0 = ego).
+    pub index: usize,
+    /// Bumper-to-bumper gap (m); negative when the two overlap.
+    pub gap: f32,
+    /// The neighbour's speed (m/s).
+    pub v: f32,
+}
+
+impl Scene {
+    /// A scene with the ego and the given surrounding vehicles, not terminal.
+    pub fn new(ego: VehicleState, acc: AccState, others: &[VehicleState]) -> Result<Self, Error> {
+        let others = Vec::from_slice(others).map_err(|_| Error::TooManyVehicles)?;
+        Ok(Self { ego, acc, others, terminal: false })
+    }
+
+    /// Number of vehicles including the ego.
+    pub fn len(&self) -> usize {
+        self.others.len() + 1
+    }
+
+    /// Always false: a scene holds at least the ego.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Vehicle `i` (0 = ego). An index past the end gives the ego, so a query can never panic.
+    pub fn vehicle(&self, i: usize) -> &VehicleState {
+        match i.checked_sub(1) {
+            Some(k) => self.others.get(k).unwrap_or(&self.ego),
+            None => &self.ego,
+        }
+    }
+
+    /// Mutable vehicle `i` (0 = ego); an index past the end gives the ego.
+    pub fn vehicle_mut(&mut self, i: usize) -> &mut VehicleState {
+        match i.checked_sub(1) {
+            Some(k) if k < self.others.len() => &mut self.others[k],
+            _ => &mut self.ego,
+        }
+    }
+
+    /// Length of vehicle `i` (m).
+    pub fn length(&self, i: usize, params: &Params) -> f32 {
+        if i == 0 { params.ego_length } else { params.car_length }
+    }
+
+    /// Checks every vehicle and the ACC setpoint.
+    pub fn validate(&self, params: &Params) -> Result<(), Error> {
+        self.ego.validate()?;
+        self.acc.validate(params)?;
+        for v in &self.others {
+            v.validate()?;
+        }
+        Ok(())
+    }
+
+    /// Whether `j` is ahead of `r` in the strict order (x, index).
+    fn is_ahead(&self, j: usize, r: usize) -> bool {
+        let (xj, xr) = (self.vehicle(j).x, self.vehicle(r).x);
+        xj > xr || (xj == xr && j > r)
+    }
+
+    /// The nearest vehicle in `lane` ahead of vehicle `r` (whatever lane `r` is in), ignoring `r`
+    /// itself and `skip`. Used both for actual leaders and for "if `r` were in that lane".
+    pub fn leader_in_lane(
+        &self,
+        r: usize,
+        lane: u8,
+        skip: Option<usize>,
+        params: &Params,
+    ) -> Option<Neighbour> {
+        self.nearest_in_lane(r, lane, skip, params, true)
+    }
+
+    /// The nearest vehicle in `lane` behind vehicle `r`, ignoring `r` and `skip`.
+    pub fn follower_in_lane(
+        &self,
+        r: usize,
+        lane: u8,
+        skip: Option<usize>,
+        params: &Params,
+    ) -> Option<Neighbour> {
+        self.nearest_in_lane(r, lane, skip, params, false)
+    }
+
+    fn nearest_in_lane(
+        &self,
+        r: usize,
+        lane: u8,
+        skip: Option<usize>,
+        params: &Params,
+        ahead: bool,
+    ) -> Option<Neighbour> {
+        let xr = self.vehicle(r).x;
+        let mut best: Option<usize> = None;
+        for j in 0..self.len() {
+            if j == r || Some(j) == skip || !self.vehicle(j).occupies(lane) {
+                continue;
+            }
+            if self.is_ahead(j, r) != ahead {
+                continue;
+            }
+            // Nearest ahead is the smallest (x, index) ahead of r; nearest behind the largest.
+            let better = match best {
+                None => true,
+                Some(b) => self.is_ahead(b, j) == ahead,
+            };
+            if better {
+                best = Some(j);
+            }
+        }
+        best.map(|j| {
+            let vj = self.vehicle(j);
+            let half = 0.5 * (self.length(j, params) + self.length(r, params));
+            let gap = if ahead { vj.x - xr - half } else { xr - vj.x - half };
+            Neighbour { index: j, gap, v: vj.v }
+        })
+    }
+
+    /// The leader of vehicle `r`: the nearest vehicle ahead in any lane `r` occupies.
+    pub fn leader(&self, r: usize, params: &Params) -> Option<Neighbour> {
+        let (lo, hi) = self.vehicle(r).lanes();
+        let a = self.leader_in_lane(r, lo, None, params);
+        let b = if hi != lo { self.leader_in_lane(r, hi, None, params) } else { None };
+        nearer(a, b)
+    }
+
+    /// Whether vehicles `i` and `j` share a lane and overlap longitudinally.
+    pub fn overlaps(&self, i: usize, j: usize, params: &Params) -> bool {
+        let (a, b) = (self.vehicle(i), self.vehicle(j));
+        let (alo, ahi) = a.lanes();
+        let share = b.occupies(alo) || b.occupies(ahi);
+        let half = 0.5 * (self.length(i, params) + self.length(j, params));
+        share && libm::fabsf(a.x - b.x) < half
+    }
+
+    /// Whether the ego overlaps any other vehicle (a collision involving the ego).
+    pub fn ego_collides(&self, params: &Params) -> bool {
+        (1..self.len()).any(|j| self.overlaps(0, j, params))
+    }
+
+    /// Whether any two vehicles overlap.
+    pub fn any_collision(&self, params: &Params) -> bool {
+        (0..self.len()).any(|i| (i + 1..self.len()).any(|j| self.overlaps(i, j, params)))
+    }
+
+    /// The ego's actual time gap to its leader (s), `None` with no leader or when standing still.
+    pub fn ego_time_gap(&self, params: &Params) -> Option<f32> {
+        let l = self.leader(0, params)?;
+        if self.ego.v > 0.1 { Some(l.gap.max(0.0) / self.ego.v) } else { None }
+    }
+}
+
+/// The nearer (smaller gap) of two optional neighbours.
+pub(crate) fn nearer(a: Option<Neighbour>, b: Option<Neighbour>) -> Option<Neighbour> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(if y.gap < x.gap { y } else { x }),
+        (x, None) => x,
+        (None, y) => y,
+    }
+}
+
+/// The drivers of the surrounding vehicles, index-aligned with [`Scene::others`].
+///
+/// In simulation these are the true parameters; in planning they come from the belief (the
+/// highest-weight particle of each track) or, in omniscient mode, from the simulator.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Drivers {
+    /// One driver per surrounding vehicle.
+    pub others: Vec<DriverParams, N_MAX>,
+}
+
+impl Drivers {
+    /// A driver table from a slice.
+    pub fn new(others: &[DriverParams]) -> Result<Self, Error> {
+        Vec::from_slice(others).map(|others| Self { others }).map_err(|_| Error::TooManyVehicles)
+    }
+
+    /// The driver of vehicle `i` (0 = ego: the normal driver under its ACC setpoint). An index
+    /// past the end gives the normal driver, so a query can never panic.
+    pub fn driver(&self, scene: &Scene, i: usize) -> DriverParams {
+        match i.checked_sub(1).and_then(|k| self.others.get(k)) {
+            Some(d) => *d,
+            None => DriverParams {
+                v_set: scene.acc.v_set,
+                t_set: scene.acc.t_set,
+                ..DriverParams::NORMAL
+            },
+        }
+    }
+
+    /// Checks every driver, and that there is one per surrounding vehicle of `scene`.
+    pub fn validate(&self, scene: &Scene) -> Result<(), Error> {
+        if self.others.len() != scene.others.len() {
+            return Err(Error::DriverCountMismatch);
+        }
+        self.others.iter().try_for_each(DriverParams::validate)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(others: &[VehicleState]) -> Scene {
+        Scene::new(VehicleState::in_lane(0.0, 20.0, 1), AccState::NORMAL, others).unwrap()
+    }
+
+    #[test]
+    fn between_lanes_counts_in_both() {
+        let p = Params::default();
+        let mid = VehicleState { x: 30.0, v: 20.0, half_lane: 3, lane_change: 1 };
+        let s = scene(&[mid, VehicleState::in_lane(50.0, 20.0, 1)]);
+        assert_eq!(mid.lanes(), (1, 2));
+        // The car between lanes 1 and 2 is the ego's leader, nearer than the one in lane 1.
+        let l = s.leader(0, &p).unwrap();
+        assert_eq!(l.index, 1);
+        assert!((l.gap - (30.0 - 8.4)).abs() < 1e-5);
+        // …and it is also the nearest vehicle in lane 2 ahead of the ego.
+        assert_eq!(s.leader_in_lane(0, 2, None, &p).unwrap().index, 1);
+        // Skipping it, lane 1's leader is the far car.
+        assert_eq!(s.leader_in_lane(0, 1, Some(1), &p).unwrap().index, 2);
+        assert!(s.follower_in_lane(0, 1, None, &p).is_none());
+        assert_eq!(s.follower_in_lane(2, 1, None, &p).unwrap().index, 1);
+    }
+
+    #[test]
+    fn overlap_and_validation() {
+        let p = Params::default();
+        let s = scene(&[VehicleState::in_lane(8.0, 20.0, 1)]);
+        assert!(s.ego_collides(&p));
+        let s = scene(&[VehicleState::in_lane(8.5, 20.0, 1)]);
+        assert!(!s.any_collision(&p));
+        assert!(s.validate(&p).is_ok());
+        let mut bad = s.clone();
+        bad.ego.v = f32::NAN;
+        assert_eq!(bad.validate(&p), Err(Error::NonFinite(Quantity::Speed)));
+        let mut bad = s.clone();
+        bad.others[0].half_lane = 7;
+        assert_eq!(bad.validate(&p), Err(Error::OutOfRange(Quantity::Lane)));
+        let mut bad = s.clone();
+        bad.others[0].lane_change = 1;
+        assert_eq!(bad.validate(&p), Err(Error::OutOfRange(Quantity::LaneChangeDirection)));
+        let mut bad = s;
+        bad.acc.t_set = 3.0;
+        assert_eq!(bad.validate(&p), Err(Error::OutOfRange(Quantity::SetTimeGap)));
+        let many = [VehicleState::in_lane(0.0, 1.0, 0); N_MAX + 1];
+        assert_eq!(
+            Scene::new(VehicleState::in_lane(0.0, 0.0, 0), AccState::NORMAL, &many),
+            Err(Error::TooManyVehicles)
+        );
+    }
+
+    #[test]
+    fn out_of_range_index_never_panics() {
+        let s = scene(&[]);
+        assert_eq!(s.vehicle(99), &s.ego);
+        let d = Drivers::default();
+        assert_eq!(d.driver(&s, 5).a, DriverParams::NORMAL.a);
+        assert_eq!(d.validate(&s), Ok(()));
+    }
+}
