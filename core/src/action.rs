@@ -33,8 +33,13 @@ impl Action {
     /// Number of actions, `m_act`.
     pub const COUNT: usize = 5;
     /// All actions in index order.
-    pub const ALL: [Action; Self::COUNT] =
-        [Action::Keep, Action::AccDown, Action::AccUp, Action::Right, Action::Left];
+    pub const ALL: [Action; Self::COUNT] = [
+        Action::Keep,
+        Action::AccDown,
+        Action::AccUp,
+        Action::Right,
+        Action::Left,
+    ];
 
     /// Index `0..5` (a1 → 0).
     pub const fn index(self) -> usize {
@@ -173,7 +178,11 @@ pub fn lane_change_is_safe(scene: &Scene, drivers: &Drivers, params: &Params, ta
     let follower = scene.follower_in_lane(0, target, None, params);
     ok(leader, &|l| idm_towards(scene, drivers, 0, Some(l)))
         && ok(follower, &|f| {
-            let ego_as_leader = Neighbour { index: 0, gap: f.gap, v: scene.ego.v };
+            let ego_as_leader = Neighbour {
+                index: 0,
+                gap: f.gap,
+                v: scene.ego.v,
+            };
             idm_towards(scene, drivers, f.index, Some(ego_as_leader))
         })
 }
@@ -214,7 +223,8 @@ mod tests {
 
     fn scene(ego: VehicleState, others: &[VehicleState]) -> (Scene, Drivers) {
         let s = Scene::new(ego, AccState::NORMAL, others).unwrap();
-        let d: heapless::Vec<DriverParams, 20> = others.iter().map(|_| DriverParams::NORMAL).collect();
+        let d: heapless::Vec<DriverParams, 20> =
+            others.iter().map(|_| DriverParams::NORMAL).collect();
         (s, Drivers::new(&d).unwrap())
     }
 
@@ -255,18 +265,29 @@ mod tests {
         let m = legal_actions(&s, &d, &p);
         assert!(!m.contains(Action::Right) && m.contains(Action::Left));
         let (mut s, d) = scene(VehicleState::in_lane(0.0, 20.0, 3), &[]);
-        s.acc = AccState { v_set: 25.0, t_set: 0.5 };
+        s.acc = AccState {
+            v_set: 25.0,
+            t_set: 0.5,
+        };
         let m = legal_actions(&s, &d, &p);
         assert!(m.contains(Action::Right) && !m.contains(Action::Left));
         assert!(!m.contains(Action::AccUp) && m.contains(Action::AccDown));
-        s.acc = AccState { v_set: 15.0, t_set: 2.5 };
+        s.acc = AccState {
+            v_set: 15.0,
+            t_set: 2.5,
+        };
         assert!(!legal_actions(&s, &d, &p).contains(Action::AccDown));
     }
 
     #[test]
     fn between_lanes_only_lane_actions() {
         let p = Params::default();
-        let ego = VehicleState { x: 0.0, v: 20.0, half_lane: 3, lane_change: 1 };
+        let ego = VehicleState {
+            x: 0.0,
+            v: 20.0,
+            half_lane: 3,
+            lane_change: 1,
+        };
         // Even with a car right beside, continuing and reversing are both offered.
         let (s, d) = scene(ego, &[VehicleState::in_lane(2.0, 20.0, 2)]);
         let m = legal_actions(&s, &d, &p);

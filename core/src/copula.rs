@@ -39,7 +39,11 @@ impl DriverSampler {
         aggressive.validate()?;
         let sigma = SMatrix::<f32, D, D>::from_fn(|i, j| if i == j { 1.0 } else { rho });
         let chol = Cholesky::new(sigma).ok_or(Error::OutOfRange(Quantity::CopulaCorrelation))?;
-        Ok(Self { cholesky: chol.l(), timid: timid.to_array(), aggressive: aggressive.to_array() })
+        Ok(Self {
+            cholesky: chol.l(),
+            timid: timid.to_array(),
+            aggressive: aggressive.to_array(),
+        })
     }
 
     /// The paper's sampler: `ρ = 0.75` between [`DriverParams::TIMID`] and
@@ -119,18 +123,14 @@ mod tests {
     /// Marginals uniform (Kolmogorov–Smirnov against U(0,1)) and pairwise Pearson correlation of
     /// the uniforms equal to the Gaussian copula's `(6/π)·asin(ρ/2)` = 0.7341 for ρ = 0.75.
     #[test]
+    #[allow(clippy::needless_range_loop)] // columns of a row-major table
     fn copula_statistics() {
         const N: usize = 10_000;
         let s = DriverSampler::paper();
         let mut rng = Rng::from_seed(2019);
-        let mut cols = [[0.0f32; N]; D];
-        for i in 0..N {
-            let u = s.to_uniforms(&s.sample(&mut rng));
-            for j in 0..D {
-                cols[j][i] = u[j];
-            }
-        }
-        for col in cols.iter_mut() {
+        let us: [[f32; D]; N] = core::array::from_fn(|_| s.to_uniforms(&s.sample(&mut rng)));
+        for j in 0..D {
+            let mut col: [f32; N] = core::array::from_fn(|i| us[i][j]);
             col.sort_unstable_by(f32::total_cmp);
             let ks = col
                 .iter()
@@ -142,11 +142,11 @@ mod tests {
                 })
                 .fold(0.0f32, f32::max);
             // 1.63/√N is the 1 % critical value; the seed is fixed, so this is deterministic.
-            assert!(ks < 1.63 / (N as f32).sqrt(), "KS statistic {ks}");
+            assert!(
+                ks < 1.63 / (N as f32).sqrt(),
+                "parameter {j}: KS statistic {ks}"
+            );
         }
-        // Recompute unsorted columns for correlation.
-        let mut rng = Rng::from_seed(2019);
-        let us: [[f32; D]; N] = core::array::from_fn(|_| s.to_uniforms(&s.sample(&mut rng)));
         let expected = 6.0 / core::f64::consts::PI * libm::asin(0.375);
         for a in 0..D {
             for b in a + 1..D {
@@ -159,7 +159,10 @@ mod tests {
                     sbb += y * y;
                 }
                 let r = sab / libm::sqrt(saa * sbb);
-                assert!((r - expected).abs() < 0.02, "corr({a},{b}) = {r}, expected {expected}");
+                assert!(
+                    (r - expected).abs() < 0.02,
+                    "corr({a},{b}) = {r}, expected {expected}"
+                );
             }
         }
     }

@@ -71,7 +71,10 @@ mod tests {
         // v = 20, Δv = 0: d* = 2 + 20·1.5 = 32; d = 40: (32/40)^2 = 0.64
         // 1.4·(1 − 0.4096 − 0.64) = −0.06944
         close(desired_gap(&N, 20.0, 20.0), 32.0);
-        close(acceleration(&N, 20.0, Some(Leader { gap: 40.0, v: 20.0 })), -0.06944);
+        close(
+            acceleration(&N, 20.0, Some(Leader { gap: 40.0, v: 20.0 })),
+            -0.06944,
+        );
     }
 
     #[test]
@@ -83,7 +86,10 @@ mod tests {
         let a = acceleration(&N, 20.0, Some(Leader { gap: 50.0, v: 0.0 }));
         assert!((a - -12.030_78).abs() < 1e-3, "{a}");
         // Standing behind a stopped leader at exactly d0: 1.4·(1 − 0 − 1) = 0.
-        close(acceleration(&N, 0.0, Some(Leader { gap: 2.0, v: 0.0 })), 0.0);
+        close(
+            acceleration(&N, 0.0, Some(Leader { gap: 2.0, v: 0.0 })),
+            0.0,
+        );
     }
 
     #[test]
@@ -91,7 +97,10 @@ mod tests {
         // v = 10, leader at 30: dynamic = 15 + 10·(−20)/3.3466 = −44.8 < 0, so d* = d0 = 2.
         close(desired_gap(&N, 10.0, 30.0), 2.0);
         // d = 4: 1.4·(1 − 0.0256 − 0.25) = 1.01416
-        close(acceleration(&N, 10.0, Some(Leader { gap: 4.0, v: 30.0 })), 1.01416);
+        close(
+            acceleration(&N, 10.0, Some(Leader { gap: 4.0, v: 30.0 })),
+            1.01416,
+        );
     }
 
     #[test]
@@ -107,6 +116,9 @@ mod tests {
         // (15/19.4)^4 = 0.357397; (17.22949/30)^2 = 0.329842; 0.8·(1 − 0.357397 − 0.329842)
         let t = DriverParams::TIMID;
         close(desired_gap(&t, 15.0, 17.0), 17.229_49);
-        close(acceleration(&t, 15.0, Some(Leader { gap: 30.0, v: 17.0 })), 0.250_209);
+        close(
+            acceleration(&t, 15.0, Some(Leader { gap: 30.0, v: 17.0 })),
+            0.250_209,
+        );
     }
 }

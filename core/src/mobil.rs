@@ -34,19 +34,22 @@ impl LaneChangeEvaluation {
 }
 
 /// IDM acceleration of vehicle `i` towards `leader` (noise-free, unclamped).
-pub fn idm_towards(
-    scene: &Scene,
-    drivers: &Drivers,
-    i: usize,
-    leader: Option<Neighbour>,
-) -> f32 {
+pub fn idm_towards(scene: &Scene, drivers: &Drivers, i: usize, leader: Option<Neighbour>) -> f32 {
     let driver = drivers.driver(scene, i);
-    idm::acceleration(&driver, scene.vehicle(i).v, leader.map(|l| Leader { gap: l.gap, v: l.v }))
+    idm::acceleration(
+        &driver,
+        scene.vehicle(i).v,
+        leader.map(|l| Leader { gap: l.gap, v: l.v }),
+    )
 }
 
 /// Vehicle `r` as the leader of the follower `f` found by a lane query from `r`.
 fn as_leader_of(scene: &Scene, r: usize, f: Neighbour) -> Neighbour {
-    Neighbour { index: r, gap: f.gap, v: scene.vehicle(r).v }
+    Neighbour {
+        index: r,
+        gap: f.gap,
+        v: scene.vehicle(r).v,
+    }
 }
 
 /// Evaluates a change of vehicle `r` from its lane to the adjacent lane in direction `dir`
@@ -69,8 +72,18 @@ pub fn evaluate(
     let (lane, target) = (me.half_lane / 2, (target_half / 2) as u8);
     let driver = drivers.driver(scene, r);
 
-    let a_e = idm_towards(scene, drivers, r, scene.leader_in_lane(r, lane, None, params));
-    let a_e_new = idm_towards(scene, drivers, r, scene.leader_in_lane(r, target, None, params));
+    let a_e = idm_towards(
+        scene,
+        drivers,
+        r,
+        scene.leader_in_lane(r, lane, None, params),
+    );
+    let a_e_new = idm_towards(
+        scene,
+        drivers,
+        r,
+        scene.leader_in_lane(r, target, None, params),
+    );
 
     let (mut safe, mut follower_gain) = (true, 0.0);
     if let Some(n) = scene.follower_in_lane(r, target, None, params) {
@@ -86,8 +99,12 @@ pub fn evaluate(
     }
     if let Some(o) = scene.follower_in_lane(r, lane, None, params) {
         let a_o = idm_towards(scene, drivers, o.index, Some(as_leader_of(scene, r, o)));
-        let a_o_new =
-            idm_towards(scene, drivers, o.index, scene.leader_in_lane(o.index, lane, Some(r), params));
+        let a_o_new = idm_towards(
+            scene,
+            drivers,
+            o.index,
+            scene.leader_in_lane(o.index, lane, Some(r), params),
+        );
         follower_gain += a_o_new - a_o;
     }
     Some(LaneChangeEvaluation {
@@ -122,7 +139,10 @@ mod tests {
         let ego = VehicleState::in_lane(-500.0, 20.0, 3);
         let vs: heapless::Vec<VehicleState, 20> = others.iter().map(|o| o.0).collect();
         let ds: heapless::Vec<DriverParams, 20> = others.iter().map(|o| o.1).collect();
-        (Scene::new(ego, AccState::NORMAL, &vs).unwrap(), Drivers::new(&ds).unwrap())
+        (
+            Scene::new(ego, AccState::NORMAL, &vs).unwrap(),
+            Drivers::new(&ds).unwrap(),
+        )
     }
 
     const N: DriverParams = DriverParams::NORMAL;
@@ -139,7 +159,11 @@ mod tests {
         // No followers anywhere: incentive = 0.82656 + 7.615255 = 8.441815 > 0.1.
         let left = evaluate(&s, &d, &p, 1, 1).unwrap();
         assert!(left.safe);
-        assert!((left.incentive - 8.441_815).abs() < 1e-3, "{}", left.incentive);
+        assert!(
+            (left.incentive - 8.441_815).abs() < 1e-3,
+            "{}",
+            left.incentive
+        );
         let right = evaluate(&s, &d, &p, 1, -1).unwrap();
         assert_eq!(left, right);
         // Equal incentives: the tie goes right.
@@ -197,7 +221,12 @@ mod tests {
     #[test]
     fn between_lanes_does_not_evaluate() {
         let p = Params::default();
-        let me = VehicleState { x: 0.0, v: 20.0, half_lane: 3, lane_change: 1 };
+        let me = VehicleState {
+            x: 0.0,
+            v: 20.0,
+            half_lane: 3,
+            lane_change: 1,
+        };
         let (s, d) = setup(&[(me, N)]);
         assert!(evaluate(&s, &d, &p, 1, 1).is_none());
         assert_eq!(decide(&s, &d, &p, 1), None);

@@ -103,7 +103,10 @@ impl GenerativeModel {
 
     /// The paper's model for `case`.
     pub fn paper(case: Case) -> Self {
-        Self { params: Params::default(), case }
+        Self {
+            params: Params::default(),
+            case,
+        }
     }
 
     /// The model's parameters.
@@ -175,7 +178,12 @@ impl GenerativeModel {
             }
         }
         scene.terminal = terminal;
-        Transition { reward, terminal, ego_collision: scene.ego_collides(p), lane_change_started }
+        Transition {
+            reward,
+            terminal,
+            ego_collision: scene.ego_collides(p),
+            lane_change_started,
+        }
     }
 
     /// Step 1: the ego's action. Returns whether a lane change was initiated or reversed.
@@ -205,7 +213,8 @@ impl GenerativeModel {
             };
             if let Some(dir) = dir {
                 let car = scene.vehicle_mut(i);
-                car.half_lane = (car.half_lane as i16 + dir as i16).clamp(0, MAX_HALF_LANE as i16) as u8;
+                car.half_lane =
+                    (car.half_lane as i16 + dir as i16).clamp(0, MAX_HALF_LANE as i16) as u8;
                 car.lane_change = if car.half_lane % 2 == 1 { dir } else { 0 };
             }
         }
@@ -293,7 +302,10 @@ mod tests {
         for (v, allowed) in [(20.0f32, 10.0f32), (20.0, 3.0), (5.0, 30.0), (0.0, 1.0)] {
             let a = acceleration_cap(v, allowed, 0.75);
             let (dx, _) = integrate(v, a, 0.75);
-            assert!((dx - allowed).abs() < 1e-3, "v {v} allowed {allowed}: dx {dx}");
+            assert!(
+                (dx - allowed).abs() < 1e-3,
+                "v {v} allowed {allowed}: dx {dx}"
+            );
         }
         let (dx, v) = integrate(20.0, acceleration_cap(20.0, -1.0, 0.75), 0.75);
         assert_eq!((dx, v), (0.0, 0.0));
@@ -303,7 +315,14 @@ mod tests {
     fn empty_road_reward_and_ego_has_no_noise() {
         let m = model(Case::Continuous);
         let mut s = Scene::new(VehicleState::in_lane(0.0, 25.0, 1), AccState::NORMAL, &[]).unwrap();
-        let t = m.step(&mut s, &Drivers::default(), Action::Keep, &mut Rng::from_seed(1)).unwrap();
+        let t = m
+            .step(
+                &mut s,
+                &Drivers::default(),
+                Action::Keep,
+                &mut Rng::from_seed(1),
+            )
+            .unwrap();
         assert_eq!(t.reward, 1.0);
         assert_eq!(s.ego.v, 25.0);
         assert!((s.ego.x - 18.75).abs() < 1e-5);
@@ -319,7 +338,13 @@ mod tests {
         assert!(t.lane_change_started && (t.reward - 0.97).abs() < 1e-6);
         assert_eq!((s.ego.half_lane, s.ego.lane_change), (3, 1));
         // No leader: T_set = T_max.
-        assert_eq!(s.acc, AccState { v_set: 25.0, t_set: 2.5 });
+        assert_eq!(
+            s.acc,
+            AccState {
+                v_set: 25.0,
+                t_set: 2.5
+            }
+        );
         let t = m.step(&mut s, &d, Action::Left, &mut rng).unwrap();
         assert!(!t.lane_change_started);
         assert_eq!((s.ego.half_lane, s.ego.lane_change), (4, 0));
@@ -344,12 +369,19 @@ mod tests {
         let d = Drivers::default();
         let mut rng = Rng::from_seed(1);
         for (lane, bonus) in [(0u8, 19.0f32), (1, 0.0)] {
-            let mut s =
-                Scene::new(VehicleState::in_lane(990.0, 25.0, lane), AccState::NORMAL, &[]).unwrap();
+            let mut s = Scene::new(
+                VehicleState::in_lane(990.0, 25.0, lane),
+                AccState::NORMAL,
+                &[],
+            )
+            .unwrap();
             let t = m.step(&mut s, &d, Action::Keep, &mut rng).unwrap();
             assert!(t.terminal && s.terminal);
             assert!((t.reward - (1.0 + bonus)).abs() < 1e-4);
-            assert_eq!(m.step(&mut s, &d, Action::Keep, &mut rng), Err(Error::TerminalState));
+            assert_eq!(
+                m.step(&mut s, &d, Action::Keep, &mut rng),
+                Err(Error::TerminalState)
+            );
         }
     }
 
@@ -358,7 +390,10 @@ mod tests {
         let m = model(Case::Continuous);
         let ego = VehicleState::in_lane(-1000.0, 20.0, 3);
         // A stopped car, and an aggressive car 6 m behind it at 15 m/s.
-        let others = [VehicleState::in_lane(100.0, 0.0, 0), VehicleState::in_lane(89.2, 15.0, 0)];
+        let others = [
+            VehicleState::in_lane(100.0, 0.0, 0),
+            VehicleState::in_lane(89.2, 15.0, 0),
+        ];
         let d = Drivers::new(&[DriverParams::NORMAL, DriverParams::AGGRESSIVE]).unwrap();
         for seed in 0..200 {
             let mut s = Scene::new(ego, AccState::NORMAL, &others).unwrap();
@@ -377,13 +412,25 @@ mod tests {
         let mut s = Scene::new(VehicleState::in_lane(0.0, 25.0, 1), AccState::NORMAL, &[]).unwrap();
         let mut rng = Rng::from_seed(1);
         s.ego.x = f32::INFINITY;
-        assert!(m.step(&mut s, &Drivers::default(), Action::Keep, &mut rng).is_err());
+        assert!(
+            m.step(&mut s, &Drivers::default(), Action::Keep, &mut rng)
+                .is_err()
+        );
         s.ego.x = 0.0;
         let d = Drivers::new(&[DriverParams::NORMAL]).unwrap();
         assert_eq!(
             m.step(&mut s, &d, Action::Keep, &mut rng),
             Err(Error::DriverCountMismatch)
         );
-        assert!(GenerativeModel::new(Params { dt: 0.0, ..Params::default() }, Case::Exit).is_err());
+        assert!(
+            GenerativeModel::new(
+                Params {
+                    dt: 0.0,
+                    ..Params::default()
+                },
+                Case::Exit
+            )
+            .is_err()
+        );
     }
 }

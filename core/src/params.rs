@@ -69,7 +69,11 @@ impl DriverParams {
     /// Where this driver lies between timid (0) and aggressive (1), averaged over the eight
     /// parameters; what the renderer colours a vehicle by.
     pub fn aggressiveness(&self) -> f32 {
-        let (p, t, g) = (self.to_array(), Self::TIMID.to_array(), Self::AGGRESSIVE.to_array());
+        let (p, t, g) = (
+            self.to_array(),
+            Self::TIMID.to_array(),
+            Self::AGGRESSIVE.to_array(),
+        );
         let mut sum = 0.0;
         for j in 0..Self::COUNT {
             sum += ((p[j] - t[j]) / (g[j] - t[j])).clamp(0.0, 1.0);
@@ -227,7 +231,11 @@ mod tests {
         assert!(p.validate().is_ok());
         assert!((p.exit_reward() - 19.0).abs() < 1e-4);
         assert!((p.q_max() - 20.0).abs() < 1e-4);
-        for d in [DriverParams::NORMAL, DriverParams::TIMID, DriverParams::AGGRESSIVE] {
+        for d in [
+            DriverParams::NORMAL,
+            DriverParams::TIMID,
+            DriverParams::AGGRESSIVE,
+        ] {
             assert!(d.validate().is_ok());
             assert_eq!(DriverParams::from_array(d.to_array()), d);
         }
@@ -239,12 +247,30 @@ mod tests {
     fn bad_parameters_are_typed_errors() {
         let mut d = DriverParams::NORMAL;
         d.a = f32::NAN;
-        assert_eq!(d.validate(), Err(Error::NonFinite(Quantity::DriverParameter)));
+        assert_eq!(
+            d.validate(),
+            Err(Error::NonFinite(Quantity::DriverParameter))
+        );
         d.a = -1.0;
-        assert_eq!(d.validate(), Err(Error::OutOfRange(Quantity::DriverParameter)));
-        let p = Params { dt: f32::INFINITY, ..Params::default() };
-        assert_eq!(p.validate(), Err(Error::NonFinite(Quantity::ModelParameter)));
-        let p = Params { gamma: 1.0, ..Params::default() };
-        assert_eq!(p.validate(), Err(Error::OutOfRange(Quantity::ModelParameter)));
+        assert_eq!(
+            d.validate(),
+            Err(Error::OutOfRange(Quantity::DriverParameter))
+        );
+        let p = Params {
+            dt: f32::INFINITY,
+            ..Params::default()
+        };
+        assert_eq!(
+            p.validate(),
+            Err(Error::NonFinite(Quantity::ModelParameter))
+        );
+        let p = Params {
+            gamma: 1.0,
+            ..Params::default()
+        };
+        assert_eq!(
+            p.validate(),
+            Err(Error::OutOfRange(Quantity::ModelParameter))
+        );
     }
 }

@@ -46,7 +46,12 @@ pub struct VehicleState {
 impl VehicleState {
     /// A vehicle centred in `lane` with no lane change going on.
     pub const fn in_lane(x: f32, v: f32, lane: u8) -> Self {
-        Self { x, v, half_lane: 2 * lane, lane_change: 0 }
+        Self {
+            x,
+            v,
+            half_lane: 2 * lane,
+            lane_change: 0,
+        }
     }
 
     /// Lateral position `y` in lane units (lane centres at integers).
@@ -77,7 +82,12 @@ impl VehicleState {
 
     /// Checks finiteness and ranges, and that `lane_change` agrees with `half_lane`.
     pub fn validate(&self) -> Result<(), Error> {
-        check_range(self.x, -MAX_ABS_POSITION, MAX_ABS_POSITION, Quantity::Position)?;
+        check_range(
+            self.x,
+            -MAX_ABS_POSITION,
+            MAX_ABS_POSITION,
+            Quantity::Position,
+        )?;
         check_range(self.v, 0.0, MAX_SPEED, Quantity::Speed)?;
         if self.half_lane > MAX_HALF_LANE {
             return Err(Error::OutOfRange(Quantity::Lane));
@@ -87,7 +97,11 @@ impl VehicleState {
             -1 | 1 => self.is_between_lanes(),
             _ => false,
         };
-        if consistent { Ok(()) } else { Err(Error::OutOfRange(Quantity::LaneChangeDirection)) }
+        if consistent {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange(Quantity::LaneChangeDirection))
+        }
     }
 }
 
@@ -102,13 +116,20 @@ pub struct AccState {
 
 impl AccState {
     /// The setpoint of a "normal" driver, where every episode starts.
-    pub const NORMAL: Self =
-        Self { v_set: DriverParams::NORMAL.v_set, t_set: DriverParams::NORMAL.t_set };
+    pub const NORMAL: Self = Self {
+        v_set: DriverParams::NORMAL.v_set,
+        t_set: DriverParams::NORMAL.t_set,
+    };
 
     /// Checks the setpoint against the ACC's range.
     pub fn validate(&self, params: &Params) -> Result<(), Error> {
         const TOL: f32 = 1e-3;
-        check_range(self.v_set, params.v_set_min - TOL, params.v_des + TOL, Quantity::SetSpeed)?;
+        check_range(
+            self.v_set,
+            params.v_set_min - TOL,
+            params.v_des + TOL,
+            Quantity::SetSpeed,
+        )?;
         check_range(
             self.t_set,
             params.t_set_min - TOL,
@@ -146,7 +167,12 @@ impl Scene {
     /// A scene with the ego and the given surrounding vehicles, not terminal.
     pub fn new(ego: VehicleState, acc: AccState, others: &[VehicleState]) -> Result<Self, Error> {
         let others = Vec::from_slice(others).map_err(|_| Error::TooManyVehicles)?;
-        Ok(Self { ego, acc, others, terminal: false })
+        Ok(Self {
+            ego,
+            acc,
+            others,
+            terminal: false,
+        })
     }
 
     /// Number of vehicles including the ego.
@@ -177,7 +203,11 @@ impl Scene {
 
     /// Length of vehicle `i` (m).
     pub fn length(&self, i: usize, params: &Params) -> f32 {
-        if i == 0 { params.ego_length } else { params.car_length }
+        if i == 0 {
+            params.ego_length
+        } else {
+            params.car_length
+        }
     }
 
     /// Checks every vehicle and the ACC setpoint.
@@ -248,8 +278,16 @@ impl Scene {
         best.map(|j| {
             let vj = self.vehicle(j);
             let half = 0.5 * (self.length(j, params) + self.length(r, params));
-            let gap = if ahead { vj.x - xr - half } else { xr - vj.x - half };
-            Neighbour { index: j, gap, v: vj.v }
+            let gap = if ahead {
+                vj.x - xr - half
+            } else {
+                xr - vj.x - half
+            };
+            Neighbour {
+                index: j,
+                gap,
+                v: vj.v,
+            }
         })
     }
 
@@ -257,7 +295,11 @@ impl Scene {
     pub fn leader(&self, r: usize, params: &Params) -> Option<Neighbour> {
         let (lo, hi) = self.vehicle(r).lanes();
         let a = self.leader_in_lane(r, lo, None, params);
-        let b = if hi != lo { self.leader_in_lane(r, hi, None, params) } else { None };
+        let b = if hi != lo {
+            self.leader_in_lane(r, hi, None, params)
+        } else {
+            None
+        };
         nearer(a, b)
     }
 
@@ -283,7 +325,11 @@ impl Scene {
     /// The ego's actual time gap to its leader (s), `None` with no leader or when standing still.
     pub fn ego_time_gap(&self, params: &Params) -> Option<f32> {
         let l = self.leader(0, params)?;
-        if self.ego.v > 0.1 { Some(l.gap.max(0.0) / self.ego.v) } else { None }
+        if self.ego.v > 0.1 {
+            Some(l.gap.max(0.0) / self.ego.v)
+        } else {
+            None
+        }
     }
 }
 
@@ -309,7 +355,9 @@ pub struct Drivers {
 impl Drivers {
     /// A driver table from a slice.
     pub fn new(others: &[DriverParams]) -> Result<Self, Error> {
-        Vec::from_slice(others).map(|others| Self { others }).map_err(|_| Error::TooManyVehicles)
+        Vec::from_slice(others)
+            .map(|others| Self { others })
+            .map_err(|_| Error::TooManyVehicles)
     }
 
     /// The driver of vehicle `i` (0 = ego: the normal driver under its ACC setpoint). An index
@@ -339,13 +387,23 @@ mod tests {
     use super::*;
 
     fn scene(others: &[VehicleState]) -> Scene {
-        Scene::new(VehicleState::in_lane(0.0, 20.0, 1), AccState::NORMAL, others).unwrap()
+        Scene::new(
+            VehicleState::in_lane(0.0, 20.0, 1),
+            AccState::NORMAL,
+            others,
+        )
+        .unwrap()
     }
 
     #[test]
     fn between_lanes_counts_in_both() {
         let p = Params::default();
-        let mid = VehicleState { x: 30.0, v: 20.0, half_lane: 3, lane_change: 1 };
+        let mid = VehicleState {
+            x: 30.0,
+            v: 20.0,
+            half_lane: 3,
+            lane_change: 1,
+        };
         let s = scene(&[mid, VehicleState::in_lane(50.0, 20.0, 1)]);
         assert_eq!(mid.lanes(), (1, 2));
         // The car between lanes 1 and 2 is the ego's leader, nearer than the one in lane 1.
@@ -376,10 +434,16 @@ mod tests {
         assert_eq!(bad.validate(&p), Err(Error::OutOfRange(Quantity::Lane)));
         let mut bad = s.clone();
         bad.others[0].lane_change = 1;
-        assert_eq!(bad.validate(&p), Err(Error::OutOfRange(Quantity::LaneChangeDirection)));
+        assert_eq!(
+            bad.validate(&p),
+            Err(Error::OutOfRange(Quantity::LaneChangeDirection))
+        );
         let mut bad = s;
         bad.acc.t_set = 3.0;
-        assert_eq!(bad.validate(&p), Err(Error::OutOfRange(Quantity::SetTimeGap)));
+        assert_eq!(
+            bad.validate(&p),
+            Err(Error::OutOfRange(Quantity::SetTimeGap))
+        );
         let many = [VehicleState::in_lane(0.0, 1.0, 0); N_MAX + 1];
         assert_eq!(
             Scene::new(VehicleState::in_lane(0.0, 0.0, 0), AccState::NORMAL, &many),

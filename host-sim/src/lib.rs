@@ -1,1 +1,18 @@
+//! # zerodrive-sim
+//!
+//! The `std` host side of zerodrive: it wraps [`zerodrive_core`] with what an ECU never runs —
+//! episode generation, the agents that drive the ego, evaluation over fixed seeded episodes,
+//! rendering, and the `zerodrive` command line.
+//!
+//! - [`episode`]: initial states of SPEC §3 and the episode runner.
+//! - [`agents`]: the [`agents::Agent`] trait and the agents (`idm`, `idm-mobil`, `exit-idm`).
+//! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
+//! - [`render`]: SVG drawings of an episode.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
 
+pub mod agents;
+pub mod episode;
+pub mod eval;
+pub mod render;
+pub mod seeds;

@@ -1,1 +1,158 @@
-fn main(){}
+//! `zerodrive`: the command line of the zerodrive host crate.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_sim::agents::AgentKind;
+use zerodrive_sim::episode::{initial_state, run_from};
+use zerodrive_sim::eval::evaluate;
+use zerodrive_sim::render::episode_svg;
+use zerodrive_sim::seeds::episode_seed;
+
+/// Tactical decisions for an automated truck on a highway (MCTS/NN, Hoel et al.).
+#[derive(Parser)]
+#[command(name = "zerodrive", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The paper's two test cases.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum CaseArg {
+    /// Continuous highway driving, 200 steps.
+    Continuous,
+    /// Reach the exit 1000 m ahead in the rightmost lane.
+    Exit,
+}
+
+impl From<CaseArg> for Case {
+    fn from(c: CaseArg) -> Self {
+        match c {
+            CaseArg::Continuous => Case::Continuous,
+            CaseArg::Exit => Case::Exit,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Evaluate an agent on the fixed seeded episodes.
+    Eval {
+        /// Test case.
+        #[arg(long, value_enum)]
+        case: CaseArg,
+        /// Agent.
+        #[arg(long, value_enum)]
+        agent: AgentKind,
+        /// Number of episodes.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        /// Evaluation seed: the same seed gives the same episodes and numbers, bit for bit.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print one JSON object on stdout instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Draw one episode (initial state, final state, ego trace) as SVG.
+    Render {
+        /// Test case.
+        #[arg(long, value_enum)]
+        case: CaseArg,
+        /// Agent.
+        #[arg(long, value_enum)]
+        agent: AgentKind,
+        /// Evaluation seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Which episode of that seed's evaluation set.
+        #[arg(long, default_value_t = 0)]
+        episode: u64,
+        /// Output SVG file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Eval {
+            case,
+            agent,
+            episodes,
+            seed,
+            json,
+        } => {
+            if episodes == 0 {
+                return Err("--episodes must be at least 1".into());
+            }
+            let model = GenerativeModel::paper(case.into());
+            let summary = evaluate(
+                &model,
+                agent.name(),
+                || agent.build(),
+                episodes,
+                seed,
+                !json,
+            )
+            .map_err(|e| e.to_string())?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&summary).map_err(|e| e.to_string())?
+                );
+            } else {
+                print!("{}", summary.table());
+            }
+            Ok(())
+        }
+        Command::Render {
+            case,
+            agent,
+            seed,
+            episode,
+            out,
+        } => {
+            let case: Case = case.into();
+            let model = GenerativeModel::paper(case);
+            let es = episode_seed(seed, episode);
+            let (scene, drivers) = initial_state(case, model.params(), es);
+            let mut a = agent.build();
+            let result = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)
+                .map_err(|e| e.to_string())?;
+            let title = format!(
+                "{} case, agent {}, seed {seed}, episode {episode}: mean speed {:.2} m/s{}",
+                case.name(),
+                agent.name(),
+                result.mean_speed(),
+                if case == Case::Exit {
+                    if result.success {
+                        ", exit reached"
+                    } else {
+                        ", exit missed"
+                    }
+                } else {
+                    ""
+                }
+            );
+            let svg = episode_svg(case, model.params(), &scene, &drivers, &result, &title);
+            std::fs::write(&out, svg)
+                .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+            eprintln!("wrote {}", out.display());
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,226 @@
+//! Evaluation over the fixed, seeded episodes (SPEC §3: 100 per case, identical for every agent).
+//!
+//! Episodes run in parallel with rayon; results are gathered in episode order and reduced
+//! sequentially, so the summary is bit-identical for the same seed whatever the thread count.
+
+use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use zerodrive_core::action::Action;
+use zerodrive_core::{Case, GenerativeModel};
+
+use crate::agents::Agent;
+use crate::episode::{AgentError, EpisodeResult, run_episode};
+use crate::seeds::episode_seed;
+
+/// Fractions of steps per action, in the paper's table order.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ActionDistribution {
+    /// a1 keep.
+    pub idle: f64,
+    /// a2 ACC down.
+    pub acc_down: f64,
+    /// a3 ACC up.
+    pub acc_up: f64,
+    /// a4 lane right.
+    pub right: f64,
+    /// a5 lane left.
+    pub left: f64,
+}
+
+/// The summary of an evaluation; `--json` prints exactly this.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// `continuous` or `exit`.
+    pub case: String,
+    /// Agent name.
+    pub agent: String,
+    /// Number of episodes.
+    pub episodes: usize,
+    /// Evaluation seed.
+    pub seed: u64,
+    /// Mean over episodes of the episode's mean ego speed (m/s).
+    pub mean_speed: f64,
+    /// Standard error of `mean_speed` over episodes.
+    pub mean_speed_stderr: f64,
+    /// Mean over episodes of the episode's reward per step.
+    pub reward_per_step: f64,
+    /// Standard error of `reward_per_step` over episodes.
+    pub reward_per_step_stderr: f64,
+    /// Fraction of all steps per action.
+    pub action_distribution: ActionDistribution,
+    /// Episodes in which the ego collided.
+    pub collisions: usize,
+    /// Episodes in which any two vehicles overlapped.
+    pub any_collisions: usize,
+    /// Steps driven in all episodes.
+    pub total_steps: u64,
+    /// Exit case: fraction of episodes that reached the exit in lane 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub success_rate: Option<f64>,
+    /// Exit case: mean time to the exit over the successful episodes (s); `null` if none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_exit_time_s: Option<Option<f64>>,
+}
+
+fn mean_stderr(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len().max(1) as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    if xs.len() < 2 {
+        return (mean, 0.0);
+    }
+    let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+/// Reduces per-episode results (in episode order) to a summary.
+pub fn summarise(
+    model: &GenerativeModel,
+    agent: &str,
+    seed: u64,
+    results: &[EpisodeResult],
+) -> Summary {
+    let speeds: Vec<f64> = results.iter().map(EpisodeResult::mean_speed).collect();
+    let rewards: Vec<f64> = results.iter().map(EpisodeResult::reward_per_step).collect();
+    let (mean_speed, mean_speed_stderr) = mean_stderr(&speeds);
+    let (reward_per_step, reward_per_step_stderr) = mean_stderr(&rewards);
+    let mut counts = [0u64; Action::COUNT];
+    for r in results {
+        for (c, n) in counts.iter_mut().zip(r.action_counts) {
+            *c += n as u64;
+        }
+    }
+    let total: u64 = counts.iter().sum();
+    let frac = |a: Action| counts[a.index()] as f64 / total.max(1) as f64;
+    let exit = model.case() == Case::Exit;
+    let successes: Vec<f64> = results
+        .iter()
+        .filter(|r| r.success)
+        .map(|r| r.duration_s(model.params()))
+        .collect();
+    Summary {
+        case: model.case().name().to_string(),
+        agent: agent.to_string(),
+        episodes: results.len(),
+        seed,
+        mean_speed,
+        mean_speed_stderr,
+        reward_per_step,
+        reward_per_step_stderr,
+        action_distribution: ActionDistribution {
+            idle: frac(Action::Keep),
+            acc_down: frac(Action::AccDown),
+            acc_up: frac(Action::AccUp),
+            right: frac(Action::Right),
+            left: frac(Action::Left),
+        },
+        collisions: results.iter().filter(|r| r.ego_collision).count(),
+        any_collisions: results.iter().filter(|r| r.any_collision).count(),
+        total_steps: total,
+        success_rate: exit.then(|| successes.len() as f64 / results.len().max(1) as f64),
+        mean_exit_time_s: exit.then(|| {
+            (!successes.is_empty()).then(|| successes.iter().sum::<f64>() / successes.len() as f64)
+        }),
+    }
+}
+
+/// Runs episodes `0..episodes` of seed `seed`, each with a fresh agent from `make_agent`, in
+/// parallel; results come back in episode order. `progress` shows a bar on stderr.
+pub fn run_episodes<F>(
+    model: &GenerativeModel,
+    make_agent: F,
+    episodes: usize,
+    seed: u64,
+    progress: bool,
+) -> Result<Vec<EpisodeResult>, AgentError>
+where
+    F: Fn() -> Box<dyn Agent> + Sync,
+{
+    let bar = if progress {
+        ProgressBar::new(episodes as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{msg} [{bar:30}] {pos}/{len} episodes, {elapsed} (eta {eta})",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_message(format!("{} ", model.case().name()));
+    let out = (0..episodes as u64)
+        .into_par_iter()
+        .progress_with(bar.clone())
+        .map(|i| {
+            let mut agent = make_agent();
+            run_episode(model, agent.as_mut(), episode_seed(seed, i), false)
+        })
+        .collect::<Result<Vec<_>, _>>();
+    bar.finish_and_clear();
+    out
+}
+
+/// Evaluates an agent on `episodes` episodes of seed `seed`.
+pub fn evaluate<F>(
+    model: &GenerativeModel,
+    agent_name: &str,
+    make_agent: F,
+    episodes: usize,
+    seed: u64,
+    progress: bool,
+) -> Result<Summary, AgentError>
+where
+    F: Fn() -> Box<dyn Agent> + Sync,
+{
+    let results = run_episodes(model, make_agent, episodes, seed, progress)?;
+    Ok(summarise(model, agent_name, seed, &results))
+}
+
+impl Summary {
+    /// A readable table of the summary.
+    pub fn table(&self) -> String {
+        let d = &self.action_distribution;
+        let mut s = String::new();
+        let mut row = |k: &str, v: String| s.push_str(&format!("  {k:<22} {v}\n"));
+        row("case", self.case.clone());
+        row("agent", self.agent.clone());
+        row(
+            "episodes / seed",
+            format!("{} / {}", self.episodes, self.seed),
+        );
+        row(
+            "mean speed (m/s)",
+            format!("{:.3} ± {:.3}", self.mean_speed, self.mean_speed_stderr),
+        );
+        row(
+            "reward per step",
+            format!(
+                "{:.4} ± {:.4}",
+                self.reward_per_step, self.reward_per_step_stderr
+            ),
+        );
+        row(
+            "actions (%)",
+            format!(
+                "idle {:.1} | acc_down {:.1} | acc_up {:.1} | right {:.1} | left {:.1}",
+                100.0 * d.idle,
+                100.0 * d.acc_down,
+                100.0 * d.acc_up,
+                100.0 * d.right,
+                100.0 * d.left
+            ),
+        );
+        row("collisions (ego)", self.collisions.to_string());
+        if let Some(rate) = self.success_rate {
+            row("exit success (%)", format!("{:.1}", 100.0 * rate));
+        }
+        if let Some(t) = self.mean_exit_time_s {
+            row(
+                "mean exit time (s)",
+                t.map_or("–".into(), |t| format!("{t:.2}")),
+            );
+        }
+        s
+    }
+}

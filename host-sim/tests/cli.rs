@@ -1,0 +1,144 @@
+//! The CLI: JSON fields, reproducibility, and clear refusals of bad arguments.
+
+use std::process::Command;
+
+fn zerodrive(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_zerodrive"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn eval_json_has_the_documented_fields_and_repeats_bit_for_bit() {
+    let args = [
+        "eval",
+        "--case",
+        "exit",
+        "--agent",
+        "exit-idm",
+        "--episodes",
+        "8",
+        "--seed",
+        "3",
+        "--json",
+    ];
+    let a = zerodrive(&args);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let b = zerodrive(&args);
+    assert_eq!(a.stdout, b.stdout);
+    let v: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+    for key in [
+        "case",
+        "agent",
+        "episodes",
+        "seed",
+        "mean_speed",
+        "reward_per_step",
+        "action_distribution",
+        "collisions",
+        "success_rate",
+        "mean_exit_time_s",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    for key in ["idle", "acc_down", "acc_up", "right", "left"] {
+        assert!(
+            v["action_distribution"][key].is_number(),
+            "missing action {key}"
+        );
+    }
+    assert_eq!(v["episodes"], 8);
+    assert_eq!(v["case"], "exit");
+}
+
+#[test]
+fn continuous_json_has_no_exit_fields_and_table_is_readable() {
+    let out = zerodrive(&[
+        "eval",
+        "--case",
+        "continuous",
+        "--agent",
+        "idm",
+        "--episodes",
+        "2",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v.get("success_rate").is_none());
+    let out = zerodrive(&[
+        "eval",
+        "--case",
+        "continuous",
+        "--agent",
+        "idm",
+        "--episodes",
+        "2",
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("mean speed") && text.contains("idm"),
+        "{text}"
+    );
+}
+
+#[test]
+fn bad_arguments_fail_with_a_message() {
+    for args in [
+        vec!["eval", "--case", "city", "--agent", "idm"],
+        vec!["eval", "--case", "exit", "--agent", "robot"],
+        vec!["eval", "--case", "exit", "--agent", "idm", "--frobnicate"],
+        vec![
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            "idm",
+            "--episodes",
+            "0",
+        ],
+        vec!["eval", "--case", "exit", "--agent", "idm", "--seed", "-4"],
+        vec!["fly"],
+    ] {
+        let out = zerodrive(&args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("error"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn render_writes_an_svg() {
+    let dir = std::env::temp_dir().join(format!("zerodrive-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("e.svg");
+    let out = zerodrive(&[
+        "render",
+        "--case",
+        "exit",
+        "--agent",
+        "exit-idm",
+        "--seed",
+        "1",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("rgb(30,170,60)") && svg.contains("polyline"));
+    let bad = zerodrive(&[
+        "render",
+        "--case",
+        "exit",
+        "--agent",
+        "idm",
+        "--out",
+        "/nonexistent/dir/x.svg",
+    ]);
+    assert!(!bad.status.success());
+    std::fs::remove_dir_all(&dir).ok();
+}
