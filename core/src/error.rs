@@ -62,6 +62,12 @@ pub enum Error {
     ActionNotAllowed(Action),
     /// The state is terminal; the generative model has no successor for it.
     TerminalState,
+    /// A search budget that allows no iteration at all.
+    EmptyBudget,
+    /// A search tree with no room for even the root node.
+    ZeroCapacity,
+    /// A search parameter is NaN, infinite or out of range.
+    InvalidSearchConfig,
 }
 
 impl fmt::Display for Error {
@@ -79,6 +85,9 @@ impl fmt::Display for Error {
             }
             Error::ActionNotAllowed(a) => write!(f, "action {} is pruned in this state", a.name()),
             Error::TerminalState => write!(f, "the state is terminal"),
+            Error::EmptyBudget => write!(f, "the search budget allows no iteration"),
+            Error::ZeroCapacity => write!(f, "the search tree has no capacity"),
+            Error::InvalidSearchConfig => write!(f, "a search parameter is invalid"),
         }
     }
 }

@@ -14,6 +14,7 @@
 //! - [`idm`] and [`mobil`]: the longitudinal and lane-change driver models (paper Eqs. (8), (9), (11)).
 //! - [`copula`]: the Gaussian-copula sampler of random drivers.
 //! - [`action`]: the ego's five actions, the ACC logic and the safety pruning.
+//! - [`policy`]: the rule-based ego policies (IDM, IDM/MOBIL, exit IDM) of the baselines.
 //! - [`model`]: the generative model `G(s, a) -> (s', r)` with its noise, reward and terminal test.
 //! - [`rng`]: the seeded random-number generator every random choice flows from.
 //! - [`error`]: the typed errors that bad input gets instead of a panic.
@@ -30,8 +31,10 @@ pub mod idm;
 pub mod mobil;
 pub mod model;
 pub mod params;
+pub mod policy;
 pub mod rng;
 pub mod scene;
+pub mod search;
 
 pub use action::{Action, ActionMask};
 pub use copula::DriverSampler;

@@ -62,6 +62,35 @@ impl Rng {
         let u2 = self.uniform();
         libm::sqrtf(-2.0 * libm::logf(u1)) * libm::cosf(core::f32::consts::TAU * u2)
     }
+
+    /// A Gamma(shape, 1) variate (Marsaglia–Tsang; shapes below 1 by the `U^(1/shape)` boost),
+    /// for the root's Dirichlet noise. A non-positive or non-finite shape gives 0. The rejection
+    /// loop is bounded (it accepts with probability > 0.95 per try); after 64 rejections the mode
+    /// is returned, so the call always ends.
+    pub fn gamma(&mut self, shape: f32) -> f32 {
+        if !(shape > 0.0 && shape.is_finite()) {
+            return 0.0;
+        }
+        if shape < 1.0 {
+            let boost = libm::powf(self.uniform_open0(), 1.0 / shape);
+            return self.gamma(shape + 1.0) * boost;
+        }
+        let d = shape - 1.0 / 3.0;
+        let c = 1.0 / libm::sqrtf(9.0 * d);
+        for _ in 0..64 {
+            let x = self.normal();
+            let v = 1.0 + c * x;
+            if v <= 0.0 {
+                continue;
+            }
+            let v = v * v * v;
+            let u = self.uniform_open0();
+            if libm::logf(u) < 0.5 * x * x + d - d * v + d * libm::logf(v) {
+                return d * v;
+            }
+        }
+        d
+    }
 }
 
 /// SplitMix64, a bijective 64-bit mixer: turns structured seeds into well-spread ones.
@@ -103,6 +132,21 @@ mod tests {
         let var = s2 / n as f64 - mean * mean;
         assert!(mean.abs() < 0.02, "mean {mean}");
         assert!((var - 1.0).abs() < 0.02, "var {var}");
+    }
+
+    #[test]
+    fn gamma_has_its_mean() {
+        let mut rng = Rng::from_seed(9);
+        for shape in [0.3f32, 1.0, 2.5] {
+            let n = 50_000;
+            let mean: f64 = (0..n).map(|_| rng.gamma(shape) as f64).sum::<f64>() / n as f64;
+            assert!(
+                (mean - shape as f64).abs() < 0.05 * shape as f64 + 0.01,
+                "{shape}: {mean}"
+            );
+        }
+        assert_eq!(rng.gamma(f32::NAN), 0.0);
+        assert_eq!(rng.gamma(-1.0), 0.0);
     }
 
     #[test]

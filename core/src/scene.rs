@@ -164,6 +164,14 @@ pub struct Neighbour {
 }
 
 impl Scene {
+    /// A placeholder scene: the ego alone at rest in lane 0 (empty tree slots hold it).
+    pub const EMPTY: Self = Self {
+        ego: VehicleState::in_lane(0.0, 0.0, 0),
+        acc: AccState::NORMAL,
+        others: Vec::new(),
+        terminal: false,
+    };
+
     /// A scene with the ego and the given surrounding vehicles, not terminal.
     pub fn new(ego: VehicleState, acc: AccState, others: &[VehicleState]) -> Result<Self, Error> {
         let others = Vec::from_slice(others).map_err(|_| Error::TooManyVehicles)?;

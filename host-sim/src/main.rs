@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use zerodrive_core::{Case, GenerativeModel};
-use zerodrive_sim::agents::AgentKind;
+use zerodrive_sim::agents::{AgentKind, DEFAULT_ITERATIONS};
 use zerodrive_sim::episode::{initial_state, run_from};
 use zerodrive_sim::eval::evaluate;
 use zerodrive_sim::render::episode_svg;
@@ -53,6 +53,9 @@ enum Command {
         /// Evaluation seed: the same seed gives the same episodes and numbers, bit for bit.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Search iterations per decision (mcts, mcts-nn), the paper's n.
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        iterations: u32,
         /// Print one JSON object on stdout instead of a table.
         #[arg(long)]
         json: bool,
@@ -71,6 +74,9 @@ enum Command {
         /// Which episode of that seed's evaluation set.
         #[arg(long, default_value_t = 0)]
         episode: u64,
+        /// Search iterations per decision (mcts, mcts-nn).
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        iterations: u32,
         /// Output SVG file.
         #[arg(long)]
         out: PathBuf,
@@ -84,6 +90,7 @@ fn run(cli: Cli) -> Result<(), String> {
             agent,
             episodes,
             seed,
+            iterations,
             json,
         } => {
             if episodes == 0 {
@@ -93,7 +100,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let summary = evaluate(
                 &model,
                 agent.name(),
-                || agent.build(),
+                || agent.build_with(iterations),
                 episodes,
                 seed,
                 !json,
@@ -114,13 +121,14 @@ fn run(cli: Cli) -> Result<(), String> {
             agent,
             seed,
             episode,
+            iterations,
             out,
         } => {
             let case: Case = case.into();
             let model = GenerativeModel::paper(case);
             let es = episode_seed(seed, episode);
             let (scene, drivers) = initial_state(case, model.params(), es);
-            let mut a = agent.build();
+            let mut a = agent.build_with(iterations);
             let result = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)
                 .map_err(|e| e.to_string())?;
             let title = format!(

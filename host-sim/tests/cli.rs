@@ -98,6 +98,15 @@ fn bad_arguments_fail_with_a_message() {
             "0",
         ],
         vec!["eval", "--case", "exit", "--agent", "idm", "--seed", "-4"],
+        vec![
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            "mcts",
+            "--iterations",
+            "0",
+        ],
         vec!["fly"],
     ] {
         let out = zerodrive(&args);
@@ -141,4 +150,30 @@ fn render_writes_an_svg() {
     ]);
     assert!(!bad.status.success());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn search_agents_run_with_an_iteration_budget() {
+    for agent in ["mcts", "mcts-nn"] {
+        let out = zerodrive(&[
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            agent,
+            "--episodes",
+            "2",
+            "--iterations",
+            "20",
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["agent"], agent);
+        assert_eq!(v["collisions"], 0);
+    }
 }

@@ -5,8 +5,12 @@
 //! set of unpruned actions, and returns one of those actions. The runner refuses any other.
 
 mod rule_based;
+mod search;
 
-pub use rule_based::{LaneChangePolicy, RuleBased};
+pub use rule_based::RuleBased;
+pub use search::SearchAgent;
+use zerodrive_core::policy::LaneChangeRule;
+use zerodrive_core::search::SearchConfig;
 
 use zerodrive_core::action::Action;
 use zerodrive_core::scene::{Drivers, Scene};
@@ -43,7 +47,14 @@ pub enum AgentKind {
     IdmMobil,
     /// IDM that moves right as soon as MOBIL's safety criterion allows (exit-case baseline).
     ExitIdm,
+    /// Standard MCTS: UCT, 20-step IDM/MOBIL rollouts.
+    Mcts,
+    /// MCTS/NN (Algorithm 1); uniform evaluator until the network exists.
+    MctsNn,
 }
+
+/// Default iterations per decision of the search agents, the paper's `n`.
+pub const DEFAULT_ITERATIONS: u32 = 2000;
 
 impl AgentKind {
     /// The CLI name.
@@ -52,15 +63,24 @@ impl AgentKind {
             AgentKind::Idm => "idm",
             AgentKind::IdmMobil => "idm-mobil",
             AgentKind::ExitIdm => "exit-idm",
+            AgentKind::Mcts => "mcts",
+            AgentKind::MctsNn => "mcts-nn",
         }
     }
 
-    /// A fresh agent of this kind.
+    /// A fresh agent of this kind; search agents with the paper's `n = 2000`.
     pub fn build(self) -> Box<dyn Agent> {
+        self.build_with(DEFAULT_ITERATIONS)
+    }
+
+    /// A fresh agent; search agents run `iterations` per decision (rule-based ones ignore it).
+    pub fn build_with(self, iterations: u32) -> Box<dyn Agent> {
         match self {
-            AgentKind::Idm => Box::new(RuleBased::new(LaneChangePolicy::Never)),
-            AgentKind::IdmMobil => Box::new(RuleBased::new(LaneChangePolicy::Mobil)),
-            AgentKind::ExitIdm => Box::new(RuleBased::new(LaneChangePolicy::ExitRight)),
+            AgentKind::Idm => Box::new(RuleBased::new(LaneChangeRule::Never)),
+            AgentKind::IdmMobil => Box::new(RuleBased::new(LaneChangeRule::Mobil)),
+            AgentKind::ExitIdm => Box::new(RuleBased::new(LaneChangeRule::ExitRight)),
+            AgentKind::Mcts => Box::new(SearchAgent::new(SearchConfig::STANDARD_MCTS, iterations)),
+            AgentKind::MctsNn => Box::new(SearchAgent::new(SearchConfig::MCTS_NN, iterations)),
         }
     }
 }

@@ -1,0 +1,399 @@
+//! One search: selection, progressive widening, expansion, backup (Algorithm 1), and the root
+//! policy, Eq. (5).
+//!
+//! An iteration descends from the root with a fixed-size path stack (no recursion): at each state
+//! node it selects an unpruned action by [`Selection`]; if `|C(s,a)| ≤ k·N(s,a)^α` (progressive
+//! widening) it samples a new child `s' ~ G(s, a)`, evaluates it (`V = 0` if terminal) and backs up
+//! `q = r + γ·V(s')`; otherwise it picks an existing child uniformly and descends. New leaves start
+//! with `Q(s', ·) = V(s')` and `N(s', ·) = 0`. Every loop is bounded: the descent by
+//! [`MAX_DEPTH`], the rollout by its step count, the child walk by the child count.
+//!
+//! When the arena is full the tree stops growing: an action with children descends as usual, one
+//! without children backs up its current `Q(s, a)` — the search keeps refining visit counts and
+//! still returns a decision.
+
+use crate::action::{Action, ActionMask};
+use crate::error::Error;
+use crate::rng::Rng;
+
+use super::tree::{SearchState, Tree};
+use super::{Evaluation, Evaluator, Problem};
+
+/// Longest path of one iteration; a deeper node is treated as a leaf valued by its `V(s)`.
+pub const MAX_DEPTH: usize = 64;
+
+/// The selection rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Selection {
+    /// MCTS/NN, Eq. (4): `Q/Q_max + c_puct·P(s,a)·√(Σ_b N(s,b) + 1)/(N(s,a) + 1)`.
+    Puct {
+        /// Exploration constant `c_puct`.
+        c_puct: f32,
+    },
+    /// Standard MCTS, Eq. (2) with normalised Q: `Q/Q_max + c_uct·√(ln N(s)/N(s,a))`; untried
+    /// actions first.
+    Uct {
+        /// Exploration constant `c_uct`.
+        c_uct: f32,
+    },
+}
+
+/// Where a new leaf's value `V(s')` comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LeafValue {
+    /// The evaluator's value (MCTS/NN).
+    Evaluator,
+    /// The discounted return of a rollout with the problem's default policy (standard MCTS).
+    Rollout {
+        /// Rollout length in steps.
+        steps: u32,
+    },
+}
+
+/// Parameters of a search (paper Table "MCTS and NN parameters").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SearchConfig {
+    /// Selection rule and its constant.
+    pub selection: Selection,
+    /// Leaf values.
+    pub leaf_value: LeafValue,
+    /// Progressive widening `k`.
+    pub progressive_widening_k: f32,
+    /// Progressive widening `α`.
+    pub progressive_widening_alpha: f32,
+    /// Temperature `τ` of the returned policy, Eq. (5).
+    pub temperature_tau: f32,
+    /// Dirichlet concentration `β` of the root noise.
+    pub dirichlet_beta: f32,
+    /// Weight `ε` of the root noise.
+    pub dirichlet_epsilon: f32,
+    /// Training mode: root Dirichlet noise on, action sampled from π. Evaluation mode: no noise,
+    /// most visited action.
+    pub training: bool,
+}
+
+impl SearchConfig {
+    /// MCTS/NN with the paper's parameters (evaluation mode).
+    pub const MCTS_NN: Self = Self {
+        selection: Selection::Puct { c_puct: 0.1 },
+        leaf_value: LeafValue::Evaluator,
+        progressive_widening_k: 1.0,
+        progressive_widening_alpha: 0.3,
+        temperature_tau: 1.1,
+        dirichlet_beta: 1.0,
+        dirichlet_epsilon: 0.25,
+        training: false,
+    };
+
+    /// Standard MCTS baseline: UCT with `c_uct = 0.1`, same widening, 20-step rollouts.
+    pub const STANDARD_MCTS: Self = Self {
+        selection: Selection::Uct { c_uct: 0.1 },
+        leaf_value: LeafValue::Rollout { steps: 20 },
+        ..Self::MCTS_NN
+    };
+
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), Error> {
+        let c = match self.selection {
+            Selection::Puct { c_puct } => c_puct,
+            Selection::Uct { c_uct } => c_uct,
+        };
+        let ok = |x: f32, lo: f32, hi: f32| x.is_finite() && (lo..=hi).contains(&x);
+        let rollout_ok = match self.leaf_value {
+            LeafValue::Rollout { steps } => steps <= 10_000,
+            LeafValue::Evaluator => true,
+        };
+        if ok(c, 0.0, 1e3)
+            && ok(self.progressive_widening_k, 1e-6, 1e3)
+            && ok(self.progressive_widening_alpha, 0.0, 1.0)
+            && ok(self.temperature_tau, 1e-3, 1e3)
+            && ok(self.dirichlet_beta, 1e-3, 1e3)
+            && ok(self.dirichlet_epsilon, 0.0, 1.0)
+            && rollout_ok
+        {
+            Ok(())
+        } else {
+            Err(Error::InvalidSearchConfig)
+        }
+    }
+}
+
+/// `prior` restricted to `legal` and renormalised; uniform over `legal` if nothing usable is left
+/// (all zero, negative or NaN).
+pub fn mask_prior(prior: &[f32; Action::COUNT], legal: ActionMask) -> [f32; Action::COUNT] {
+    let mut out = [0.0; Action::COUNT];
+    let mut sum = 0.0;
+    for a in legal.iter() {
+        let p = prior[a.index()];
+        if p.is_finite() && p > 0.0 {
+            out[a.index()] = p;
+            sum += p;
+        }
+    }
+    if sum > 0.0 && sum.is_finite() {
+        out.iter_mut().for_each(|p| *p /= sum);
+    } else {
+        let n = legal.len().max(1) as f32;
+        out = [0.0; Action::COUNT];
+        legal.iter().for_each(|a| out[a.index()] = 1.0 / n);
+    }
+    out
+}
+
+/// Discounted return of a rollout from `state` with the problem's default policy.
+fn rollout<P: Problem>(problem: &P, state: &P::State, steps: u32, rng: &mut Rng) -> f32 {
+    let mut s = state.clone();
+    let (mut ret, mut discount) = (0.0, 1.0);
+    for _ in 0..steps {
+        let legal = problem.legal_actions(&s);
+        if legal.is_empty() {
+            break;
+        }
+        let action = problem.rollout_action(&s, legal);
+        let (r, terminal) = problem.step(&mut s, action, rng);
+        ret += discount * r;
+        discount *= problem.gamma();
+        if terminal {
+            break;
+        }
+    }
+    ret
+}
+
+/// Counts of the work one search did, for the per-iteration bounds of the embedding tests.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WorkCounts {
+    /// Calls of `G` in the tree (one per expansion), excluding rollouts.
+    pub tree_steps: u32,
+    /// Calls of `G` inside rollouts.
+    pub rollout_steps: u32,
+    /// Calls of the evaluator.
+    pub evaluations: u32,
+    /// Deepest path of an iteration.
+    pub max_depth: u32,
+}
+
+impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree<St, S> {
+    /// Evaluates a new node: legal actions, masked prior, `V(s)` (0 if terminal), `Q(s,·) = V`.
+    fn evaluate_node<P, E>(
+        &mut self,
+        i: u16,
+        problem: &P,
+        evaluator: &mut E,
+        config: &SearchConfig,
+        rng: &mut Rng,
+        work: &mut WorkCounts,
+    ) -> f32
+    where
+        P: Problem<State = St>,
+        E: Evaluator<St>,
+    {
+        let Some(node) = self.get(i as usize) else {
+            return 0.0;
+        };
+        if node.terminal {
+            return 0.0;
+        }
+        let legal = problem.legal_actions(&node.state);
+        let Evaluation { prior, value } = evaluator.evaluate(&node.state, legal);
+        work.evaluations += 1;
+        let value = match config.leaf_value {
+            LeafValue::Evaluator => value,
+            LeafValue::Rollout { steps } => {
+                work.rollout_steps += steps;
+                rollout(problem, &node.state, steps, rng)
+            }
+        };
+        let value = if value.is_finite() { value } else { 0.0 };
+        if let Some(node) = self.get_mut(i as usize) {
+            node.legal = legal;
+            node.prior = mask_prior(&prior, legal);
+            node.value = value;
+            node.q = [value; Action::COUNT];
+        }
+        value
+    }
+
+    /// Starts a search from `state`: the root node, evaluated, with Dirichlet noise on its prior
+    /// in training mode.
+    pub(crate) fn start<P, E>(
+        &mut self,
+        state: &St,
+        problem: &P,
+        evaluator: &mut E,
+        config: &SearchConfig,
+        rng: &mut Rng,
+        work: &mut WorkCounts,
+    ) -> Result<(), Error>
+    where
+        P: Problem<State = St>,
+        E: Evaluator<St>,
+    {
+        self.clear();
+        let root = self.push(state, 0.0, false).ok_or(Error::ZeroCapacity)?;
+        self.evaluate_node(root, problem, evaluator, config, rng, work);
+        if config.training {
+            if let Some(node) = self.get_mut(0) {
+                let mut eta = [0.0f32; Action::COUNT];
+                for a in node.legal.iter() {
+                    eta[a.index()] = rng.gamma(config.dirichlet_beta);
+                }
+                let eta = mask_prior(&eta, node.legal);
+                let eps = config.dirichlet_epsilon;
+                for a in node.legal.iter() {
+                    let k = a.index();
+                    node.prior[k] = (1.0 - eps) * node.prior[k] + eps * eta[k];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The action selection picks at node `i`, Eq. (4) or UCT; `None` if nothing is unpruned.
+    fn select(&self, i: u16, config: &SearchConfig, q_max: f32) -> Option<Action> {
+        let node = self.get(i as usize)?;
+        let total = node.total_visits() as f32;
+        let mut best: Option<(Action, f32)> = None;
+        for a in node.legal.iter() {
+            let k = a.index();
+            let n = node.visits[k] as f32;
+            let score = match config.selection {
+                Selection::Puct { c_puct } => {
+                    node.q[k] / q_max
+                        + c_puct * node.prior[k] * libm::sqrtf(total + 1.0) / (n + 1.0)
+                }
+                Selection::Uct { c_uct } if n > 0.0 => {
+                    node.q[k] / q_max + c_uct * libm::sqrtf(libm::logf(total) / n)
+                }
+                Selection::Uct { .. } => f32::INFINITY,
+            };
+            // Strictly greater: ties go to the lowest action index, deterministically.
+            if best.is_none_or(|(_, s)| score > s) {
+                best = Some((a, score));
+            }
+        }
+        best.map(|(a, _)| a)
+    }
+
+    /// One iteration of Algorithm 1. Returns whether the tree grew.
+    pub(crate) fn iterate<P, E>(
+        &mut self,
+        problem: &P,
+        evaluator: &mut E,
+        config: &SearchConfig,
+        rng: &mut Rng,
+        work: &mut WorkCounts,
+    ) -> bool
+    where
+        P: Problem<State = St>,
+        E: Evaluator<St>,
+    {
+        let gamma = problem.gamma();
+        let q_max = 1.0 / (1.0 - gamma).max(1e-6);
+        let mut path = [(0u16, Action::Keep); MAX_DEPTH];
+        let mut len = 0usize;
+        let mut current = 0u16;
+        let mut grew = false;
+        // Return of the last edge on the path, once known.
+        let q_last: f32 = loop {
+            let Some(node) = self.get(current as usize) else {
+                break 0.0;
+            };
+            let (reward, terminal, value) = (node.reward, node.terminal, node.value);
+            let stop = terminal || len == MAX_DEPTH;
+            let action = if stop {
+                None
+            } else {
+                self.select(current, config, q_max)
+            };
+            let Some(a) = action else {
+                // A terminal node (value 0), an over-deep one or one with nothing unpruned.
+                let v = if terminal { 0.0 } else { value };
+                break reward + gamma * v;
+            };
+            let Some(node) = self.get(current as usize) else {
+                break 0.0;
+            };
+            let (n_sa, count) = (node.visits[a.index()], node.child_count(a));
+            let widen = count as f32
+                <= config.progressive_widening_k
+                    * libm::powf(n_sa as f32, config.progressive_widening_alpha);
+            path[len] = (current, a);
+            len += 1;
+            if widen && !self.is_full() {
+                let mut state = node.state.clone();
+                let (r, term) = problem.step(&mut state, a, rng);
+                work.tree_steps += 1;
+                let Some(child) = self.push(&state, r, term) else {
+                    break 0.0;
+                };
+                self.link(current, a, child);
+                let v = self.evaluate_node(child, problem, evaluator, config, rng, work);
+                grew = true;
+                break r + gamma * v;
+            }
+            if count == 0 {
+                // Full arena and no child to descend into: back up the current estimate.
+                break node.q[a.index()];
+            }
+            let k = rng.below(count as u32) as usize;
+            match self.child(current, a, k) {
+                Some(c) => current = c,
+                None => break node.q[a.index()],
+            }
+        };
+        work.max_depth = work.max_depth.max(len as u32);
+        // If the loop stopped at a node reached by descending, `q_last` already includes that
+        // node's reward: it is the return of the edge path[len-1]. Back up from there.
+        let mut q = q_last;
+        for i in (0..len).rev() {
+            let (s, a) = path[i];
+            if let Some(node) = self.get_mut(s as usize) {
+                let k = a.index();
+                node.visits[k] = node.visits[k].saturating_add(1);
+                node.q[k] += (q - node.q[k]) / node.visits[k] as f32;
+                q = node.reward + gamma * q;
+            }
+        }
+        grew
+    }
+
+    /// The root policy `π(a) ∝ N(s_0, a)^(1/τ)`, Eq. (5).
+    pub fn root_policy(&self, tau: f32) -> [f32; Action::COUNT] {
+        let mut pi = [0.0f32; Action::COUNT];
+        let Some(root) = self.root() else { return pi };
+        let max = root.visits.iter().copied().max().unwrap_or(0).max(1) as f32;
+        let mut sum = 0.0;
+        for a in root.legal.iter() {
+            // Scaling by the largest count first keeps N^(1/τ) finite for any τ.
+            let p = libm::powf(root.visits[a.index()] as f32 / max, 1.0 / tau);
+            pi[a.index()] = p;
+            sum += p;
+        }
+        if sum > 0.0 {
+            pi.iter_mut().for_each(|p| *p /= sum);
+        }
+        pi
+    }
+
+    /// The most visited unpruned root action; ties go to the higher `Q`, then the lower index.
+    pub fn most_visited(&self) -> Option<Action> {
+        let root = self.root()?;
+        let mut best: Option<Action> = None;
+        for a in root.legal.iter() {
+            let k = a.index();
+            let better = match best {
+                None => true,
+                Some(b) => {
+                    let j = b.index();
+                    root.visits[k] > root.visits[j]
+                        || (root.visits[k] == root.visits[j] && root.q[k] > root.q[j])
+                }
+            };
+            if better {
+                best = Some(a);
+            }
+        }
+        best
+    }
+}

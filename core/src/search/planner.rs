@@ -1,0 +1,496 @@
+//! The [`Planner`]: the one type an ECU control loop holds.
+//!
+//! Created once — `Planner::new()` is a `const fn`, so its memory can sit in a `static`; on the
+//! host [`Planner::with_storage`] takes a boxed slice built element by element, so no megabyte-
+//! sized temporary ever lands on a 2 MiB thread stack. Then, every 0.75 s step, [`Planner::decide`]
+//! runs the search from the current state under a [`Budget`]: an iteration count and/or a deadline
+//! read from a caller-supplied [`Clock`], checked after every iteration. It always runs at least
+//! one iteration, so even a deadline already passed yields a valid, unpruned action — after one
+//! iteration, the evaluator's choice (the argmax of the masked prior).
+
+use crate::action::{self, Action, ActionMask};
+use crate::error::Error;
+use crate::model::GenerativeModel;
+use crate::policy::{LaneChangeRule, rule_based_action};
+use crate::rng::Rng;
+use crate::scene::{Drivers, Scene};
+
+use super::mcts::{SearchConfig, WorkCounts};
+use super::tree::{Node, SearchState, Tree};
+use super::{Evaluator, Problem};
+
+/// The random stream of the search within a planner's seed.
+const SEARCH_STREAM: u64 = 0x5ea7c4;
+
+impl SearchState for Scene {
+    const EMPTY: Self = Scene::EMPTY;
+}
+
+/// The highway as a search problem: the generative model with a fixed driver table (the belief's
+/// most likely drivers, or the true ones in omniscient mode).
+#[derive(Clone, Copy, Debug)]
+pub struct HighwayProblem<'a> {
+    /// The generative model.
+    pub model: &'a GenerativeModel,
+    /// The surrounding drivers the search assumes.
+    pub drivers: &'a Drivers,
+}
+
+impl Problem for HighwayProblem<'_> {
+    type State = Scene;
+
+    fn legal_actions(&self, state: &Scene) -> ActionMask {
+        action::legal_actions(state, self.drivers, self.model.params())
+    }
+
+    fn step(&self, state: &mut Scene, action: Action, rng: &mut Rng) -> (f32, bool) {
+        let t = self.model.step_unchecked(state, self.drivers, action, rng);
+        (t.reward, t.terminal)
+    }
+
+    /// IDM/MOBIL with the normal driver (SPEC §6).
+    fn rollout_action(&self, state: &Scene, legal: ActionMask) -> Action {
+        rule_based_action(
+            LaneChangeRule::Mobil,
+            state,
+            self.drivers,
+            self.model.params(),
+            legal,
+        )
+    }
+
+    fn gamma(&self) -> f32 {
+        self.model.params().gamma
+    }
+}
+
+/// A time source in the caller's units (µs, cycles, …): a target's cycle counter plugs in here.
+pub trait Clock {
+    /// The current time.
+    fn now(&self) -> u64;
+}
+
+/// A clock for budgets without a deadline.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoClock;
+
+impl Clock for NoClock {
+    fn now(&self) -> u64 {
+        0
+    }
+}
+
+/// When a search stops: after `iterations`, or once the clock reads `deadline` or later.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// Most iterations to run (at least 1).
+    pub iterations: u32,
+    /// Clock reading at which to stop, if any.
+    pub deadline: Option<u64>,
+}
+
+impl Budget {
+    /// Exactly `n` iterations.
+    pub const fn iterations(n: u32) -> Self {
+        Self {
+            iterations: n,
+            deadline: None,
+        }
+    }
+
+    /// Up to `n` iterations, stopping early at `deadline`.
+    pub const fn iterations_until(n: u32, deadline: u64) -> Self {
+        Self {
+            iterations: n,
+            deadline: Some(deadline),
+        }
+    }
+}
+
+/// Why a search stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// The iteration budget was used up.
+    Iterations,
+    /// The deadline was reached.
+    Deadline,
+}
+
+/// The outcome of one decision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Decision {
+    /// The action to take: most visited (evaluation) or sampled from `policy` (training).
+    pub action: Action,
+    /// The root policy `π(a) ∝ N(s_0, a)^(1/τ)`, by action index.
+    pub policy: [f32; Action::COUNT],
+    /// Visit counts `N(s_0, a)`.
+    pub visits: [u32; Action::COUNT],
+    /// The root's value estimate: visit-weighted mean of `Q(s_0, a)`.
+    pub root_value: f32,
+    /// Iterations run.
+    pub iterations: u32,
+    /// Tree nodes in use at the end.
+    pub nodes_used: usize,
+    /// The arena filled up during the search (it then stopped growing).
+    pub arena_full: bool,
+    /// Why the search stopped.
+    pub stop: StopReason,
+    /// Work counters (G calls, evaluator calls, depth).
+    pub work: WorkCounts,
+}
+
+/// The planner: a search tree, the search parameters and the random stream.
+#[derive(Clone, Debug)]
+pub struct Planner<S> {
+    tree: Tree<Scene, S>,
+    config: SearchConfig,
+    rng: Option<Rng>,
+    seed: u64,
+}
+
+/// Planner at the paper's `n = 2000` (one node per iteration plus the root).
+pub type PaperPlanner = Planner<[Node<Scene>; 2001]>;
+
+impl<const N: usize> Planner<[Node<Scene>; N]> {
+    /// A planner with room for `N` nodes; `const`, so it can live in a `static`. Seed 0 until
+    /// [`Planner::reseed`].
+    pub const fn new(config: SearchConfig) -> Self {
+        Self {
+            tree: Tree::new(),
+            config,
+            rng: None,
+            seed: 0,
+        }
+    }
+}
+
+impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>> Planner<S> {
+    /// A planner over caller-provided node storage.
+    pub fn with_storage(storage: S, config: SearchConfig, seed: u64) -> Result<Self, Error> {
+        config.validate()?;
+        let tree = Tree::with_storage(storage);
+        if tree.capacity() == 0 {
+            return Err(Error::ZeroCapacity);
+        }
+        Ok(Self {
+            tree,
+            config,
+            rng: Some(Rng::with_stream(seed, SEARCH_STREAM)),
+            seed,
+        })
+    }
+
+    /// Restarts the random stream from `seed`: the same seed and inputs give the same decisions.
+    pub fn reseed(&mut self, seed: u64) {
+        self.seed = seed;
+        self.rng = Some(Rng::with_stream(seed, SEARCH_STREAM));
+    }
+
+    /// The search parameters.
+    pub fn config(&self) -> &SearchConfig {
+        &self.config
+    }
+
+    /// Node capacity of the tree.
+    pub fn capacity(&self) -> usize {
+        self.tree.capacity()
+    }
+
+    /// The tree of the last search (for inspection and tests).
+    pub fn tree(&self) -> &Tree<Scene, S> {
+        &self.tree
+    }
+
+    /// Decides the action in `scene` with `drivers` assumed for the surrounding vehicles.
+    pub fn decide<E, C>(
+        &mut self,
+        model: &GenerativeModel,
+        drivers: &Drivers,
+        scene: &Scene,
+        evaluator: &mut E,
+        budget: Budget,
+        clock: &C,
+    ) -> Result<Decision, Error>
+    where
+        E: Evaluator<Scene>,
+        C: Clock + ?Sized,
+    {
+        self.config.validate()?;
+        model.validate(scene, drivers)?;
+        if scene.terminal {
+            return Err(Error::TerminalState);
+        }
+        if budget.iterations == 0 {
+            return Err(Error::EmptyBudget);
+        }
+        let problem = HighwayProblem { model, drivers };
+        let seed = self.seed;
+        let rng = self
+            .rng
+            .get_or_insert_with(|| Rng::with_stream(seed, SEARCH_STREAM));
+        run_search(
+            &mut self.tree,
+            scene,
+            &problem,
+            evaluator,
+            &self.config,
+            rng,
+            budget,
+            clock,
+        )
+    }
+}
+
+/// Runs a whole search from `root` on any problem: the shared engine behind
+/// [`Planner::decide`] and the tests' toy problems.
+#[allow(clippy::too_many_arguments)]
+pub fn run_search<St, S, P, E, C>(
+    tree: &mut Tree<St, S>,
+    root: &St,
+    problem: &P,
+    evaluator: &mut E,
+    config: &SearchConfig,
+    rng: &mut Rng,
+    budget: Budget,
+    clock: &C,
+) -> Result<Decision, Error>
+where
+    St: SearchState,
+    S: AsRef<[Node<St>]> + AsMut<[Node<St>]>,
+    P: Problem<State = St>,
+    E: Evaluator<St>,
+    C: Clock + ?Sized,
+{
+    if budget.iterations == 0 {
+        return Err(Error::EmptyBudget);
+    }
+    let mut work = WorkCounts::default();
+    tree.start(root, problem, evaluator, config, rng, &mut work)?;
+    if tree.root().is_none_or(|r| r.legal.is_empty()) {
+        return Err(Error::TerminalState);
+    }
+    let (mut iterations, mut arena_full, mut stop) = (0u32, tree.is_full(), StopReason::Iterations);
+    while iterations < budget.iterations {
+        tree.iterate(problem, evaluator, config, rng, &mut work);
+        iterations += 1;
+        arena_full |= tree.is_full();
+        if budget.deadline.is_some_and(|d| clock.now() >= d) {
+            stop = StopReason::Deadline;
+            break;
+        }
+    }
+    let policy = tree.root_policy(config.temperature_tau);
+    let root = tree.root().ok_or(Error::ZeroCapacity)?;
+    let most_visited = tree.most_visited().ok_or(Error::TerminalState)?;
+    let action = if config.training {
+        // Sample from π; rounding can leave the cumulative sum just under u, hence the fallback.
+        let u = rng.uniform();
+        let mut acc = 0.0;
+        root.legal
+            .iter()
+            .find(|a| {
+                acc += policy[a.index()];
+                u < acc
+            })
+            .unwrap_or(most_visited)
+    } else {
+        most_visited
+    };
+    let total = root.total_visits().max(1) as f32;
+    let root_value = root
+        .legal
+        .iter()
+        .map(|a| root.visits[a.index()] as f32 * root.q[a.index()])
+        .sum::<f32>()
+        / total;
+    Ok(Decision {
+        action,
+        policy,
+        visits: root.visits,
+        root_value,
+        iterations,
+        nodes_used: tree.len(),
+        arena_full,
+        stop,
+        work,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use core::cell::Cell;
+
+    use super::*;
+    use crate::model::Case;
+    use crate::params::DriverParams;
+    use crate::scene::{AccState, VehicleState};
+    use crate::search::{Evaluation, UniformEvaluator};
+
+    fn scene() -> (Scene, Drivers) {
+        let ego = VehicleState::in_lane(0.0, 22.0, 1);
+        let others = [
+            VehicleState::in_lane(40.0, 18.0, 1),
+            VehicleState::in_lane(-30.0, 26.0, 2),
+            VehicleState::in_lane(60.0, 21.0, 0),
+        ];
+        let d = [
+            DriverParams::TIMID,
+            DriverParams::AGGRESSIVE,
+            DriverParams::NORMAL,
+        ];
+        (
+            Scene::new(ego, AccState::NORMAL, &others).unwrap(),
+            Drivers::new(&d).unwrap(),
+        )
+    }
+
+    /// Puts all prior mass on one action.
+    struct Peaked(Action);
+    impl Evaluator<Scene> for Peaked {
+        fn evaluate(&mut self, _: &Scene, _: ActionMask) -> Evaluation {
+            let mut prior = [0.01; Action::COUNT];
+            prior[self.0.index()] = 0.96;
+            Evaluation { prior, value: 15.0 }
+        }
+    }
+
+    /// Advances by one tick per reading.
+    struct TickClock(Cell<u64>);
+    impl Clock for TickClock {
+        fn now(&self) -> u64 {
+            let t = self.0.get() + 1;
+            self.0.set(t);
+            t
+        }
+    }
+
+    #[test]
+    fn one_iteration_is_the_evaluators_choice() {
+        let model = GenerativeModel::paper(Case::Continuous);
+        let (s, d) = scene();
+        let mut planner = Planner::<[Node<Scene>; 16]>::new(SearchConfig::MCTS_NN);
+        let legal = action::legal_actions(&s, &d, model.params());
+        assert!(legal.len() >= 3 && legal.len() < 5, "{legal:?}");
+        for a in Action::ALL {
+            let dec = planner
+                .decide(
+                    &model,
+                    &d,
+                    &s,
+                    &mut Peaked(a),
+                    Budget::iterations(1),
+                    &NoClock,
+                )
+                .unwrap();
+            assert_eq!(dec.iterations, 1);
+            if legal.contains(a) {
+                assert_eq!(dec.action, a);
+            } else {
+                // The favourite is pruned: the masked prior is flat, so the first legal action.
+                assert_eq!(Some(dec.action), legal.iter().next());
+            }
+        }
+    }
+
+    #[test]
+    fn deadline_stops_within_one_iteration() {
+        let model = GenerativeModel::paper(Case::Continuous);
+        let (s, d) = scene();
+        let mut planner = Planner::<[Node<Scene>; 512]>::new(SearchConfig::MCTS_NN);
+        let clock = TickClock(Cell::new(0));
+        let mut ev = UniformEvaluator { value: 15.0 };
+        let dec = planner
+            .decide(
+                &model,
+                &d,
+                &s,
+                &mut ev,
+                Budget::iterations_until(10_000, 10),
+                &clock,
+            )
+            .unwrap();
+        assert_eq!((dec.iterations, dec.stop), (10, StopReason::Deadline));
+        // A deadline already passed still gives one iteration and a legal action.
+        let dec = planner
+            .decide(
+                &model,
+                &d,
+                &s,
+                &mut ev,
+                Budget::iterations_until(100, 0),
+                &clock,
+            )
+            .unwrap();
+        assert_eq!(dec.iterations, 1);
+        assert!(action::legal_actions(&s, &d, model.params()).contains(dec.action));
+    }
+
+    #[test]
+    fn full_arena_degrades_gracefully() {
+        let model = GenerativeModel::paper(Case::Continuous);
+        let (s, d) = scene();
+        let mut planner = Planner::<[Node<Scene>; 8]>::new(SearchConfig::STANDARD_MCTS);
+        let mut ev = UniformEvaluator { value: 0.0 };
+        let dec = planner
+            .decide(&model, &d, &s, &mut ev, Budget::iterations(300), &NoClock)
+            .unwrap();
+        assert!(dec.arena_full);
+        assert_eq!((dec.nodes_used, dec.iterations), (8, 300));
+        assert_eq!(dec.visits.iter().sum::<u32>(), 300);
+        assert!(action::legal_actions(&s, &d, model.params()).contains(dec.action));
+    }
+
+    #[test]
+    fn same_seed_same_decision() {
+        let model = GenerativeModel::paper(Case::Exit);
+        let (s, d) = scene();
+        let run = |seed| {
+            let mut p = Planner::<[Node<Scene>; 201]>::new(SearchConfig::STANDARD_MCTS);
+            p.reseed(seed);
+            let mut ev = UniformEvaluator { value: 0.0 };
+            p.decide(&model, &d, &s, &mut ev, Budget::iterations(200), &NoClock)
+                .unwrap()
+        };
+        let (a, b) = (run(3), run(3));
+        assert_eq!(a, b);
+        assert_eq!(a.root_value.to_bits(), b.root_value.to_bits());
+        assert_ne!(run(3).visits, run(4).visits);
+    }
+
+    #[test]
+    fn bad_input_is_a_typed_error() {
+        let model = GenerativeModel::paper(Case::Continuous);
+        let (s, d) = scene();
+        let mut p = Planner::<[Node<Scene>; 4]>::new(SearchConfig::MCTS_NN);
+        let mut ev = UniformEvaluator { value: 0.0 };
+        assert_eq!(
+            p.decide(&model, &d, &s, &mut ev, Budget::iterations(0), &NoClock),
+            Err(Error::EmptyBudget)
+        );
+        let mut bad = s.clone();
+        bad.others[0].v = f32::NAN;
+        assert!(
+            p.decide(&model, &d, &bad, &mut ev, Budget::iterations(5), &NoClock)
+                .is_err()
+        );
+        let mut term = s.clone();
+        term.terminal = true;
+        assert_eq!(
+            p.decide(&model, &d, &term, &mut ev, Budget::iterations(5), &NoClock),
+            Err(Error::TerminalState)
+        );
+        let empty: [Node<Scene>; 0] = [];
+        assert_eq!(
+            Planner::with_storage(empty, SearchConfig::MCTS_NN, 1).err(),
+            Some(Error::ZeroCapacity)
+        );
+        let cfg = SearchConfig {
+            progressive_widening_alpha: f32::NAN,
+            ..SearchConfig::MCTS_NN
+        };
+        assert_eq!(
+            Planner::with_storage([Node::<Scene>::EMPTY; 2], cfg, 1).err(),
+            Some(Error::InvalidSearchConfig)
+        );
+    }
+}

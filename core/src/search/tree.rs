@@ -1,0 +1,197 @@
+//! The fixed-capacity arena of state nodes.
+//!
+//! Each node stores its state, the reward of the transition into it, and per action `N(s,a)`,
+//! `Q(s,a)`, the masked prior `P(s,a)` and its children `C(s,a)` as a singly linked list through
+//! the nodes (`first_child` per action, `next_sibling` per node), so no node needs room for a
+//! variable number of children. Indices are `u16`: at most 65 535 nodes.
+//!
+//! The storage `S` is anything that derefs to a slice of nodes: a `[Node; N]` array for a
+//! `static` or a stack (capacity a const generic, built by a `const fn`), or on the host a boxed
+//! slice built element by element, which needs no large stack temporary.
+
+use core::marker::PhantomData;
+
+use crate::action::{Action, ActionMask};
+
+/// A state that can live in a tree node: cloneable, with a placeholder for empty slots.
+pub trait SearchState: Clone {
+    /// The content of a node slot that holds no state yet.
+    const EMPTY: Self;
+}
+
+/// "No node" in a child list.
+pub(crate) const NONE: u16 = u16::MAX;
+
+/// One state node of the search tree.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Node<St> {
+    /// The state `s`.
+    pub state: St,
+    /// Reward of the transition from the parent into this state.
+    pub reward: f32,
+    /// The state is terminal (its value is 0).
+    pub terminal: bool,
+    /// `V(s)` when the node was created (network value, or rollout return).
+    pub value: f32,
+    /// Unpruned actions of the state.
+    pub legal: ActionMask,
+    /// Prior `P(s, a)`, masked and renormalised (with root noise in training).
+    pub prior: [f32; Action::COUNT],
+    /// Visit counts `N(s, a)`.
+    pub visits: [u32; Action::COUNT],
+    /// Action values `Q(s, a)`, initialised to `V(s)`.
+    pub q: [f32; Action::COUNT],
+    pub(crate) first_child: [u16; Action::COUNT],
+    pub(crate) child_count: [u16; Action::COUNT],
+    pub(crate) next_sibling: u16,
+}
+
+impl<St: SearchState> Node<St> {
+    /// An empty slot.
+    pub const EMPTY: Self = Self {
+        state: St::EMPTY,
+        reward: 0.0,
+        terminal: false,
+        value: 0.0,
+        legal: ActionMask::EMPTY,
+        prior: [0.0; Action::COUNT],
+        visits: [0; Action::COUNT],
+        q: [0.0; Action::COUNT],
+        first_child: [NONE; Action::COUNT],
+        child_count: [0; Action::COUNT],
+        next_sibling: NONE,
+    };
+
+    /// `|C(s, a)|`, the number of children of action `a`.
+    pub fn child_count(&self, a: Action) -> usize {
+        self.child_count[a.index()] as usize
+    }
+
+    /// `Σ_b N(s, b)`.
+    pub fn total_visits(&self) -> u32 {
+        self.visits.iter().fold(0u32, |s, &n| s.saturating_add(n))
+    }
+}
+
+/// The arena: nodes `0..len` are in use, node 0 is the root.
+#[derive(Clone, Debug)]
+pub struct Tree<St, S> {
+    nodes: S,
+    len: usize,
+    _state: PhantomData<St>,
+}
+
+impl<St: SearchState, const N: usize> Tree<St, [Node<St>; N]> {
+    /// An empty tree with room for `N` nodes, usable in a `static`.
+    pub const fn new() -> Self {
+        Self {
+            nodes: [const { Node::EMPTY }; N],
+            len: 0,
+            _state: PhantomData,
+        }
+    }
+}
+
+impl<St: SearchState, const N: usize> Default for Tree<St, [Node<St>; N]> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<St: SearchState, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>> Tree<St, S> {
+    /// A tree over caller-provided storage (its length is the capacity, at most 65 535).
+    pub fn with_storage(nodes: S) -> Self {
+        Self {
+            nodes,
+            len: 0,
+            _state: PhantomData,
+        }
+    }
+
+    /// Room for this many nodes.
+    pub fn capacity(&self) -> usize {
+        self.nodes.as_ref().len().min(NONE as usize)
+    }
+
+    /// Nodes in use.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether no node is in use.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Whether there is no room for another node.
+    pub fn is_full(&self) -> bool {
+        self.len >= self.capacity()
+    }
+
+    /// Forgets every node (the memory is reused by the next search).
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Node `i`; `None` past the nodes in use.
+    pub fn get(&self, i: usize) -> Option<&Node<St>> {
+        self.nodes.as_ref()[..self.len].get(i)
+    }
+
+    pub(crate) fn get_mut(&mut self, i: usize) -> Option<&mut Node<St>> {
+        let len = self.len;
+        self.nodes.as_mut()[..len].get_mut(i)
+    }
+
+    /// The root, if the tree has one.
+    pub fn root(&self) -> Option<&Node<St>> {
+        self.get(0)
+    }
+
+    /// Takes the next free slot, copies `state` into it and resets its statistics; returns its
+    /// index, or `None` when full.
+    pub(crate) fn push(&mut self, state: &St, reward: f32, terminal: bool) -> Option<u16> {
+        if self.is_full() {
+            return None;
+        }
+        let i = self.len;
+        let node = self.nodes.as_mut().get_mut(i)?;
+        node.state.clone_from(state);
+        node.reward = reward;
+        node.terminal = terminal;
+        node.value = 0.0;
+        node.legal = ActionMask::EMPTY;
+        node.prior = [0.0; Action::COUNT];
+        node.visits = [0; Action::COUNT];
+        node.q = [0.0; Action::COUNT];
+        node.first_child = [NONE; Action::COUNT];
+        node.child_count = [0; Action::COUNT];
+        node.next_sibling = NONE;
+        self.len += 1;
+        Some(i as u16)
+    }
+
+    /// Appends `child` to `C(parent, a)`.
+    pub(crate) fn link(&mut self, parent: u16, a: Action, child: u16) {
+        let Some(first) = self.get(parent as usize).map(|p| p.first_child[a.index()]) else {
+            return;
+        };
+        if let Some(c) = self.get_mut(child as usize) {
+            c.next_sibling = first;
+        }
+        if let Some(p) = self.get_mut(parent as usize) {
+            p.first_child[a.index()] = child;
+            p.child_count[a.index()] = p.child_count[a.index()].saturating_add(1);
+        }
+    }
+
+    /// The `k`-th child of `(parent, a)` (bounded walk of the sibling list).
+    pub(crate) fn child(&self, parent: u16, a: Action, k: usize) -> Option<u16> {
+        let p = self.get(parent as usize)?;
+        let mut c = p.first_child[a.index()];
+        for _ in 0..k.min(p.child_count[a.index()] as usize) {
+            c = self.get(c as usize)?.next_sibling;
+        }
+        (c != NONE).then_some(c)
+    }
+}
