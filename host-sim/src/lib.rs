@@ -8,6 +8,7 @@
 //! - [`agents`]: the [`agents::Agent`] trait and the agents (`idm`, `idm-mobil`, `exit-idm`).
 //! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
 //! - [`render`]: SVG drawings of an episode.
+//! - [`scenario`]: the paper's two hand-built situations (double lane change, exit special).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -15,4 +16,5 @@ pub mod agents;
 pub mod episode;
 pub mod eval;
 pub mod render;
+pub mod scenario;
 pub mod seeds;

@@ -9,6 +9,7 @@ use zerodrive_sim::agents::{AgentKind, DEFAULT_ITERATIONS};
 use zerodrive_sim::episode::{initial_state, run_from};
 use zerodrive_sim::eval::evaluate;
 use zerodrive_sim::render::episode_svg;
+use zerodrive_sim::scenario::ScenarioKind;
 use zerodrive_sim::seeds::episode_seed;
 
 /// Tactical decisions for an automated truck on a highway (MCTS/NN, Hoel et al.).
@@ -39,6 +40,30 @@ impl From<CaseArg> for Case {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run one of the paper's hand-built situations with an agent.
+    Scenario {
+        /// Which scenario.
+        #[arg(value_enum)]
+        name: ScenarioKind,
+        /// Agent.
+        #[arg(long, value_enum)]
+        agent: AgentKind,
+        /// Seed of the first run's traffic noise (and agent stream); run k uses seed + k.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Runs, each with its own noise: one run of a noisy scenario proves little.
+        #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u64).range(1..))]
+        runs: u64,
+        /// Search iterations per decision (mcts, mcts-nn).
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        iterations: u32,
+        /// Also draw the first run as SVG.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Evaluate an agent on the fixed seeded episodes.
     Eval {
         /// Test case.
@@ -83,8 +108,81 @@ enum Command {
     },
 }
 
+fn run_scenario(
+    name: ScenarioKind,
+    agent: AgentKind,
+    seeds: std::ops::Range<u64>,
+    iterations: u32,
+    out: Option<PathBuf>,
+    json: bool,
+) -> Result<(), String> {
+    let sc = name.build().map_err(|e| e.to_string())?;
+    let p = sc.model.params();
+    let (mut runs, mut solved) = (Vec::new(), 0usize);
+    for seed in seeds.clone() {
+        let mut a = agent.build_with(iterations);
+        let o = sc.run(a.as_mut(), seed).map_err(|e| e.to_string())?;
+        let r = &o.result;
+        solved += o.solved as usize;
+        if !json {
+            println!(
+                "  seed {seed}: {} after {:.2} s; ego ends in lane {} at x = {:.1} m, mean speed {:.2} m/s",
+                if o.solved { "solved" } else { "not solved" },
+                r.duration_s(p),
+                r.final_scene.ego.y(),
+                r.final_scene.ego.x,
+                r.mean_speed()
+            );
+        }
+        runs.push(serde_json::json!({
+            "seed": seed, "solved": o.solved, "time_s": r.duration_s(p),
+            "final_lane": r.final_scene.ego.y(), "final_x": r.final_scene.ego.x,
+            "mean_speed": r.mean_speed(), "collision": r.ego_collision,
+        }));
+        if let (Some(path), true) = (&out, seed == seeds.start) {
+            let title = format!(
+                "scenario {}, agent {}, seed {seed}: {}",
+                name.name(),
+                agent.name(),
+                if o.solved { "solved" } else { "not solved" }
+            );
+            let svg = episode_svg(sc.model.case(), p, &sc.scene, &sc.drivers, r, &title);
+            std::fs::write(path, svg)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    if json {
+        let v = serde_json::json!({
+            "scenario": name.name(), "agent": agent.name(), "iterations": iterations,
+            "solved": solved, "runs": runs,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{} with {}: solved {solved}/{}",
+            name.name(),
+            agent.name(),
+            runs.len()
+        );
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Scenario {
+            name,
+            agent,
+            seed,
+            runs,
+            iterations,
+            out,
+            json,
+        } => {
+            let end = seed.checked_add(runs).ok_or("--seed + --runs overflows")?;
+            run_scenario(name, agent, seed..end, iterations, out, json)
+        }
         Command::Eval {
             case,
             agent,

@@ -177,3 +177,31 @@ fn search_agents_run_with_an_iteration_budget() {
         assert_eq!(v["collisions"], 0);
     }
 }
+
+#[test]
+fn scenario_reports_every_run() {
+    let out = zerodrive(&[
+        "scenario",
+        "exit-special",
+        "--agent",
+        "exit-idm",
+        "--runs",
+        "3",
+        "--seed",
+        "10",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["scenario"], "exit-special");
+    assert_eq!(v["runs"].as_array().unwrap().len(), 3);
+    assert_eq!(v["runs"][2]["seed"], 12);
+    let bad = zerodrive(&["scenario", "cloverleaf", "--agent", "idm"]);
+    assert!(!bad.status.success());
+    let bad = zerodrive(&["scenario", "exit-special", "--agent", "idm", "--runs", "0"]);
+    assert!(!bad.status.success());
+}
