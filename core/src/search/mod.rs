@@ -73,5 +73,7 @@ impl<St> Evaluator<St> for UniformEvaluator {
 }
 
 pub use mcts::{LeafValue, SearchConfig, Selection};
-pub use planner::{Budget, Clock, Decision, HighwayProblem, NoClock, Planner, StopReason};
+pub use planner::{
+    Budget, Clock, Decision, HighwayProblem, NoClock, PaperPlanner, Planner, StopReason,
+};
 pub use tree::{Node, SearchState, Tree};
