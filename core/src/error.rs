@@ -68,6 +68,10 @@ pub enum Error {
     ZeroCapacity,
     /// A search parameter is NaN, infinite or out of range.
     InvalidSearchConfig,
+    /// Two vehicles of one observation carry the same track id.
+    DuplicateTrackId,
+    /// A decision from the belief was asked for before any observation.
+    NoObservation,
 }
 
 impl fmt::Display for Error {
@@ -88,6 +92,8 @@ impl fmt::Display for Error {
             Error::EmptyBudget => write!(f, "the search budget allows no iteration"),
             Error::ZeroCapacity => write!(f, "the search tree has no capacity"),
             Error::InvalidSearchConfig => write!(f, "a search parameter is invalid"),
+            Error::DuplicateTrackId => write!(f, "two observed vehicles share a track id"),
+            Error::NoObservation => write!(f, "no observation has been taken in yet"),
         }
     }
 }

@@ -13,6 +13,7 @@
 //! - [`scene`]: the physical state of the road (ego + up to [`N_MAX`] cars) and lane queries.
 //! - [`idm`] and [`mobil`]: the longitudinal and lane-change driver models (paper Eqs. (8), (9), (11)).
 //! - [`copula`]: the Gaussian-copula sampler of random drivers.
+//! - [`observation`] and [`belief`]: what the sensors report, and the particle filter over drivers.
 //! - [`action`]: the ego's five actions, the ACC logic and the safety pruning.
 //! - [`policy`]: the rule-based ego policies (IDM, IDM/MOBIL, exit IDM) of the baselines.
 //! - [`model`]: the generative model `G(s, a) -> (s', r)` with its noise, reward and terminal test.
@@ -25,11 +26,13 @@
 #![deny(missing_docs)]
 
 pub mod action;
+pub mod belief;
 pub mod copula;
 pub mod error;
 pub mod idm;
 pub mod mobil;
 pub mod model;
+pub mod observation;
 pub mod params;
 pub mod policy;
 pub mod rng;

@@ -28,7 +28,7 @@ use crate::error::Error;
 use crate::mobil::{self, idm_towards};
 use crate::params::Params;
 use crate::rng::Rng;
-use crate::scene::{Drivers, MAX_HALF_LANE, N_MAX, Scene};
+use crate::scene::{Drivers, N_MAX, Scene};
 
 /// Which of the paper's two test cases the model runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -194,9 +194,7 @@ impl GenerativeModel {
             return false;
         };
         let started = scene.ego.lane_change != dir;
-        let half = (scene.ego.half_lane as i16 + dir as i16).clamp(0, MAX_HALF_LANE as i16) as u8;
-        scene.ego.half_lane = half;
-        scene.ego.lane_change = if half % 2 == 1 { dir } else { 0 };
+        scene.ego.shift_lateral(dir);
         scene.acc.v_set = p.v_des;
         scene.acc.t_set = action::time_gap_on_grid(scene.ego_time_gap(p), p);
         started
@@ -212,10 +210,7 @@ impl GenerativeModel {
                 mobil::decide(scene, drivers, &self.params, i)
             };
             if let Some(dir) = dir {
-                let car = scene.vehicle_mut(i);
-                car.half_lane =
-                    (car.half_lane as i16 + dir as i16).clamp(0, MAX_HALF_LANE as i16) as u8;
-                car.lane_change = if car.half_lane % 2 == 1 { dir } else { 0 };
+                scene.vehicle_mut(i).shift_lateral(dir);
             }
         }
     }

@@ -75,6 +75,13 @@ impl VehicleState {
         lane == lo || lane == hi
     }
 
+    /// Moves half a lane in direction `dir` (`+1` left, `-1` right), staying on the road;
+    /// `lane_change` becomes `dir` between lanes and 0 once centred.
+    pub fn shift_lateral(&mut self, dir: i8) {
+        self.half_lane = (self.half_lane as i16 + dir as i16).clamp(0, MAX_HALF_LANE as i16) as u8;
+        self.lane_change = if self.is_between_lanes() { dir } else { 0 };
+    }
+
     /// Lateral speed sign `sgn(v_y)`: `+1` moving left, `-1` moving right, `0` none.
     pub fn lateral_sign(&self) -> f32 {
         self.lane_change as f32

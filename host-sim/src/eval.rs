@@ -39,6 +39,12 @@ pub struct Summary {
     pub episodes: usize,
     /// Evaluation seed.
     pub seed: u64,
+    /// Search agents: iterations per decision.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iterations: Option<u32>,
+    /// Search agents: what the search starts from (`true-state`, `omniscient`, `pf`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub belief: Option<String>,
     /// Mean over episodes of the episode's mean ego speed (m/s).
     pub mean_speed: f64,
     /// Standard error of `mean_speed` over episodes.
@@ -103,6 +109,8 @@ pub fn summarise(
         agent: agent.to_string(),
         episodes: results.len(),
         seed,
+        iterations: None,
+        belief: None,
         mean_speed,
         mean_speed_stderr,
         reward_per_step,

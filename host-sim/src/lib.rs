@@ -6,15 +6,19 @@
 //!
 //! - [`episode`]: initial states of SPEC §3 and the episode runner.
 //! - [`agents`]: the [`agents::Agent`] trait and the agents (`idm`, `idm-mobil`, `exit-idm`).
+//! - [`belief_run`]: the particle filter along an episode, and its estimation error.
 //! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
+//! - [`sensor`]: what the ego observes of the true state.
 //! - [`render`]: SVG drawings of an episode.
 //! - [`scenario`]: the paper's two hand-built situations (double lane change, exit special).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod agents;
+pub mod belief_run;
 pub mod episode;
 pub mod eval;
 pub mod render;
 pub mod scenario;
 pub mod seeds;
+pub mod sensor;

@@ -5,7 +5,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use zerodrive_core::{Case, GenerativeModel};
-use zerodrive_sim::agents::{AgentKind, DEFAULT_ITERATIONS};
+use zerodrive_sim::agents::{AgentKind, BeliefMode, DEFAULT_ITERATIONS};
+use zerodrive_sim::belief_run::{PARAMETER_NAMES, error_svg, run_belief_episode};
 use zerodrive_sim::episode::{initial_state, run_from};
 use zerodrive_sim::eval::evaluate;
 use zerodrive_sim::render::episode_svg;
@@ -40,6 +41,27 @@ impl From<CaseArg> for Case {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run the particle filter along one episode and report its estimation error over time.
+    Belief {
+        /// Test case.
+        #[arg(long, value_enum)]
+        case: CaseArg,
+        /// Evaluation seed (the episode is episode `--episode` of that seed's set).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Which episode of the seed's set.
+        #[arg(long, default_value_t = 0)]
+        episode: u64,
+        /// Agent driving the ego.
+        #[arg(long, value_enum, default_value_t = AgentKind::IdmMobil)]
+        agent: AgentKind,
+        /// Where to write the error plot (SVG).
+        #[arg(long, default_value = "belief-error.svg")]
+        out: PathBuf,
+        /// Print the whole trace as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run one of the paper's hand-built situations with an agent.
     Scenario {
         /// Which scenario.
@@ -81,6 +103,10 @@ enum Command {
         /// Search iterations per decision (mcts, mcts-nn), the paper's n.
         #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
         iterations: u32,
+        /// What the search starts from (mcts, mcts-nn): the whole true state, the observation
+        /// with true drivers, or the observation with the particle filter's drivers.
+        #[arg(long, value_enum, default_value_t = BeliefMode::TrueState)]
+        belief: BeliefMode,
         /// Print one JSON object on stdout instead of a table.
         #[arg(long)]
         json: bool,
@@ -169,8 +195,64 @@ fn run_scenario(
     Ok(())
 }
 
+fn run_belief(
+    case: Case,
+    seed: u64,
+    episode: u64,
+    agent: AgentKind,
+    out: PathBuf,
+    json: bool,
+) -> Result<(), String> {
+    let model = GenerativeModel::paper(case);
+    let mut a = agent.build();
+    let trace = run_belief_episode(&model, a.as_mut(), episode_seed(seed, episode))
+        .map_err(|e| e.to_string())?;
+    let title = format!(
+        "belief error, {} case, seed {seed}, episode {episode}",
+        case.name()
+    );
+    std::fs::write(&out, error_svg(&trace, model.params().dt, &title))
+        .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&trace).map_err(|e| e.to_string())?
+        );
+    } else {
+        println!(
+            "normalised error of the most likely particle, by track age (mean over vehicles):"
+        );
+        println!(
+            "  age  vehicles  {}",
+            PARAMETER_NAMES.map(|n| format!("{n:>7}")).join("")
+        );
+        for (age, (e, n)) in trace
+            .mean_abs_error_by_age
+            .iter()
+            .zip(&trace.vehicles_by_age)
+            .enumerate()
+        {
+            if age < 5 || (age + 1) % 10 == 0 {
+                let cols: String = e.iter().map(|x| format!("{x:>7.3}")).collect();
+                println!("  {:>3}  {n:>8}  {cols}", age + 1);
+            }
+        }
+        println!("  reseeds: {}", trace.reseeds);
+    }
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Belief {
+            case,
+            seed,
+            episode,
+            agent,
+            out,
+            json,
+        } => run_belief(case.into(), seed, episode, agent, out, json),
         Command::Scenario {
             name,
             agent,
@@ -189,21 +271,20 @@ fn run(cli: Cli) -> Result<(), String> {
             episodes,
             seed,
             iterations,
+            belief,
             json,
         } => {
             if episodes == 0 {
                 return Err("--episodes must be at least 1".into());
             }
             let model = GenerativeModel::paper(case.into());
-            let summary = evaluate(
-                &model,
-                agent.name(),
-                || agent.build_with(iterations),
-                episodes,
-                seed,
-                !json,
-            )
-            .map_err(|e| e.to_string())?;
+            let make = || agent.build_full(iterations, belief);
+            let mut summary = evaluate(&model, agent.name(), make, episodes, seed, !json)
+                .map_err(|e| e.to_string())?;
+            if agent.is_search() {
+                summary.iterations = Some(iterations);
+                summary.belief = Some(belief.name().to_string());
+            }
             if json {
                 println!(
                     "{}",

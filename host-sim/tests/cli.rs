@@ -205,3 +205,58 @@ fn scenario_reports_every_run() {
     let bad = zerodrive(&["scenario", "exit-special", "--agent", "idm", "--runs", "0"]);
     assert!(!bad.status.success());
 }
+
+#[test]
+fn belief_modes_and_the_belief_command() {
+    for belief in ["true-state", "omniscient", "pf"] {
+        let out = zerodrive(&[
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            "mcts",
+            "--episodes",
+            "2",
+            "--iterations",
+            "10",
+            "--belief",
+            belief,
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["belief"], belief);
+        assert_eq!(v["iterations"], 10);
+    }
+    let bad = zerodrive(&[
+        "eval", "--case", "exit", "--agent", "mcts", "--belief", "psychic",
+    ]);
+    assert!(!bad.status.success());
+
+    let dir = std::env::temp_dir().join(format!("zerodrive-belief-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("b.svg");
+    let out = zerodrive(&[
+        "belief",
+        "--case",
+        "exit",
+        "--seed",
+        "3",
+        "--json",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["rmse_by_step"].as_array().unwrap().len() > 10);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("polyline"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -74,6 +74,7 @@ impl<St> Evaluator<St> for UniformEvaluator {
 
 pub use mcts::{LeafValue, SearchConfig, Selection};
 pub use planner::{
-    Budget, Clock, Decision, HighwayProblem, NoClock, PaperPlanner, Planner, StopReason,
+    Belief, Budget, Clock, Decision, HighwayProblem, NoBelief, NoClock, PaperPlanner, Planner,
+    StopReason,
 };
 pub use tree::{Node, SearchState, Tree};

@@ -9,8 +9,10 @@
 //! iteration, the evaluator's choice (the argmax of the masked prior).
 
 use crate::action::{self, Action, ActionMask};
+use crate::belief::ParticleFilter;
 use crate::error::Error;
 use crate::model::GenerativeModel;
+use crate::observation::Observation;
 use crate::policy::{LaneChangeRule, rule_based_action};
 use crate::rng::Rng;
 use crate::scene::{Drivers, Scene};
@@ -139,48 +141,156 @@ pub struct Decision {
     pub work: WorkCounts,
 }
 
-/// The planner: a search tree, the search parameters and the random stream.
+/// A belief the planner can keep: it takes in observations and says which state and drivers
+/// the search should start from (SPEC §4: the observed physical state with the most likely
+/// drivers).
+pub trait Belief {
+    /// Takes in one observation; a refused observation leaves the belief unchanged.
+    fn observe(&mut self, obs: &Observation, model: &GenerativeModel) -> Result<(), Error>;
+    /// The state to search from, once something was observed.
+    fn scene(&self) -> Option<&Scene>;
+    /// The drivers the search assumes for that state's vehicles.
+    fn drivers(&self) -> Drivers;
+    /// Forgets everything and restarts the random stream from `seed`.
+    fn reseed(&mut self, seed: u64);
+}
+
+impl<const M: usize> Belief for ParticleFilter<M> {
+    fn observe(&mut self, obs: &Observation, model: &GenerativeModel) -> Result<(), Error> {
+        ParticleFilter::observe(self, obs, model)
+    }
+    fn scene(&self) -> Option<&Scene> {
+        self.last_scene()
+    }
+    fn drivers(&self) -> Drivers {
+        self.most_likely_drivers()
+    }
+    fn reseed(&mut self, seed: u64) {
+        ParticleFilter::reseed(self, seed)
+    }
+}
+
+/// No belief: the caller passes the state and drivers to [`Planner::decide`] itself (the
+/// omniscient mode, or a host that estimates drivers elsewhere).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NoBelief;
+
+/// The planner: a search tree, the search parameters, the random stream and a belief.
 #[derive(Clone, Debug)]
-pub struct Planner<S> {
+pub struct Planner<S, B = NoBelief> {
     tree: Tree<Scene, S>,
     config: SearchConfig,
     rng: Option<Rng>,
     seed: u64,
+    belief: B,
 }
 
-/// Planner at the paper's `n = 2000` (one node per iteration plus the root).
-pub type PaperPlanner = Planner<[Node<Scene>; 2001]>;
+/// Planner at the paper's parameters: `n = 2000` (one node per iteration plus the root) and
+/// the particle filter with `M = 500` particles per track.
+pub type PaperPlanner = Planner<[Node<Scene>; 2001], ParticleFilter<500>>;
 
 impl<const N: usize> Planner<[Node<Scene>; N]> {
-    /// A planner with room for `N` nodes; `const`, so it can live in a `static`. Seed 0 until
-    /// [`Planner::reseed`].
+    /// A planner with room for `N` nodes and no belief; `const`, so it can live in a `static`.
+    /// Seed 0 until [`Planner::reseed`].
     pub const fn new(config: SearchConfig) -> Self {
         Self {
             tree: Tree::new(),
             config,
             rng: None,
             seed: 0,
+            belief: NoBelief,
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> Planner<[Node<Scene>; N], ParticleFilter<M>> {
+    /// A planner with room for `N` nodes and a particle filter of `M` particles per track;
+    /// `const`, so it can live in a `static`. Seed 0 until [`Planner::reseed_all`].
+    pub const fn with_particle_filter(config: SearchConfig) -> Self {
+        Self {
+            tree: Tree::new(),
+            config,
+            rng: None,
+            seed: 0,
+            belief: ParticleFilter::new(),
         }
     }
 }
 
 impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>> Planner<S> {
-    /// A planner over caller-provided node storage.
+    /// A planner over caller-provided node storage, without a belief.
     pub fn with_storage(storage: S, config: SearchConfig, seed: u64) -> Result<Self, Error> {
         config.validate()?;
         let tree = Tree::with_storage(storage);
         if tree.capacity() == 0 {
             return Err(Error::ZeroCapacity);
         }
+        let rng = Some(Rng::with_stream(seed, SEARCH_STREAM));
         Ok(Self {
             tree,
             config,
-            rng: Some(Rng::with_stream(seed, SEARCH_STREAM)),
+            rng,
             seed,
+            belief: NoBelief,
         })
     }
+}
 
-    /// Restarts the random stream from `seed`: the same seed and inputs give the same decisions.
+impl<S, B> Planner<S, B> {
+    /// The same planner keeping `belief` (reseeded with the planner's seed).
+    pub fn with_belief<B2: Belief>(self, mut belief: B2) -> Planner<S, B2> {
+        belief.reseed(self.seed);
+        Planner {
+            tree: self.tree,
+            config: self.config,
+            rng: self.rng,
+            seed: self.seed,
+            belief,
+        }
+    }
+
+    /// The belief.
+    pub fn belief(&self) -> &B {
+        &self.belief
+    }
+}
+
+impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B: Belief> Planner<S, B> {
+    /// Updates the belief with one observation (SPEC §4). A refused observation leaves the
+    /// belief as it was.
+    pub fn observe(&mut self, obs: &Observation, model: &GenerativeModel) -> Result<(), Error> {
+        self.belief.observe(obs, model)
+    }
+
+    /// Decides from the belief: the last observed state with the most likely drivers.
+    /// Before any observation this is [`Error::NoObservation`].
+    pub fn decide_from_belief<E, C>(
+        &mut self,
+        model: &GenerativeModel,
+        evaluator: &mut E,
+        budget: Budget,
+        clock: &C,
+    ) -> Result<Decision, Error>
+    where
+        E: Evaluator<Scene>,
+        C: Clock + ?Sized,
+    {
+        let scene = self.belief.scene().ok_or(Error::NoObservation)?.clone();
+        let drivers = self.belief.drivers();
+        self.decide(model, &drivers, &scene, evaluator, budget, clock)
+    }
+
+    /// Restarts the random streams of the search and the belief from `seed`, forgetting the
+    /// belief.
+    pub fn reseed_all(&mut self, seed: u64) {
+        self.reseed(seed);
+        self.belief.reseed(seed);
+    }
+}
+
+impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B> Planner<S, B> {
+    /// Restarts the search's random stream from `seed`: the same seed and inputs give the same
+    /// decisions. (The belief keeps its own stream; see [`Planner::reseed_all`].)
     pub fn reseed(&mut self, seed: u64) {
         self.seed = seed;
         self.rng = Some(Rng::with_stream(seed, SEARCH_STREAM));
@@ -455,6 +565,47 @@ mod tests {
         assert_eq!(a, b);
         assert_eq!(a.root_value.to_bits(), b.root_value.to_bits());
         assert_ne!(run(3).visits, run(4).visits);
+    }
+
+    #[test]
+    fn planner_decides_from_its_particle_filter() {
+        use crate::observation::{Observation, ObservedVehicle};
+        let model = GenerativeModel::paper(Case::Continuous);
+        let mut p = Planner::<[Node<Scene>; 64], ParticleFilter<50>>::with_particle_filter(
+            SearchConfig::MCTS_NN,
+        );
+        p.reseed_all(3);
+        let mut ev = UniformEvaluator { value: 15.0 };
+        assert_eq!(
+            p.decide_from_belief(&model, &mut ev, Budget::iterations(10), &NoClock),
+            Err(Error::NoObservation)
+        );
+        let ego = VehicleState::in_lane(0.0, 22.0, 1);
+        for step in 0..3 {
+            let x = 40.0 + 15.0 * step as f32;
+            let car = ObservedVehicle {
+                id: 7,
+                x,
+                y: 1.0,
+                vx: 19.0,
+                vy: 0.0,
+            };
+            let obs = Observation::new(
+                VehicleState {
+                    x: 16.0 * step as f32,
+                    ..ego
+                },
+                AccState::NORMAL,
+                &[car],
+            )
+            .unwrap();
+            p.observe(&obs, &model).unwrap();
+            let d = p
+                .decide_from_belief(&model, &mut ev, Budget::iterations(10), &NoClock)
+                .unwrap();
+            assert_eq!(d.iterations, 10);
+        }
+        assert_eq!(p.belief().track(7).map(|t| t.observations()), Some(3));
     }
 
     #[test]

@@ -8,7 +8,7 @@ mod rule_based;
 mod search;
 
 pub use rule_based::RuleBased;
-pub use search::SearchAgent;
+pub use search::{BeliefMode, BoxedFilter, SearchAgent};
 use zerodrive_core::policy::LaneChangeRule;
 use zerodrive_core::search::SearchConfig;
 
@@ -68,19 +68,37 @@ impl AgentKind {
         }
     }
 
-    /// A fresh agent of this kind; search agents with the paper's `n = 2000`.
+    /// Whether the agent searches (and so takes `--iterations` and `--belief`).
+    pub fn is_search(self) -> bool {
+        matches!(self, AgentKind::Mcts | AgentKind::MctsNn)
+    }
+
+    /// A fresh agent of this kind; search agents with the paper's `n = 2000` on the true state.
     pub fn build(self) -> Box<dyn Agent> {
         self.build_with(DEFAULT_ITERATIONS)
     }
 
-    /// A fresh agent; search agents run `iterations` per decision (rule-based ones ignore it).
+    /// A fresh agent; search agents run `iterations` per decision on the true state
+    /// (rule-based ones ignore it).
     pub fn build_with(self, iterations: u32) -> Box<dyn Agent> {
+        self.build_full(iterations, BeliefMode::TrueState)
+    }
+
+    /// A fresh agent; search agents run `iterations` per decision from `belief` (rule-based
+    /// ones ignore both: they act on the true state).
+    pub fn build_full(self, iterations: u32, belief: BeliefMode) -> Box<dyn Agent> {
         match self {
             AgentKind::Idm => Box::new(RuleBased::new(LaneChangeRule::Never)),
             AgentKind::IdmMobil => Box::new(RuleBased::new(LaneChangeRule::Mobil)),
             AgentKind::ExitIdm => Box::new(RuleBased::new(LaneChangeRule::ExitRight)),
-            AgentKind::Mcts => Box::new(SearchAgent::new(SearchConfig::STANDARD_MCTS, iterations)),
-            AgentKind::MctsNn => Box::new(SearchAgent::new(SearchConfig::MCTS_NN, iterations)),
+            AgentKind::Mcts => Box::new(SearchAgent::new(
+                SearchConfig::STANDARD_MCTS,
+                iterations,
+                belief,
+            )),
+            AgentKind::MctsNn => {
+                Box::new(SearchAgent::new(SearchConfig::MCTS_NN, iterations, belief))
+            }
         }
     }
 }

@@ -1,33 +1,88 @@
 //! Search agents: standard MCTS (`mcts`) and MCTS/NN (`mcts-nn`) through the core's [`Planner`].
 //!
-//! For now the planner sees the true state and the true drivers (omniscient, as the authors'
-//! published runs); the particle-filter belief arrives with issue M3. Until the network exists
-//! (M4), `mcts-nn` runs with the [`UniformEvaluator`] — uniform prior, constant value 0 — so its
-//! numbers say nothing yet about the trained agent.
+//! What the planner searches from depends on the [`BeliefMode`]:
+//! - `true-state`: the whole true state and the true drivers (every vehicle, even beyond the
+//!   sensor range) — the setting of the M2 measurements;
+//! - `omniscient`: the observation (vehicles within `x_sensor`) with their true drivers, as in the
+//!   authors' published runs;
+//! - `pf`: the observation with the most likely drivers of the particle filter (SPEC §4).
+//!
+//! `pf` against `omniscient` is the value of inferring driver intent; `omniscient` against
+//! `true-state` the cost of the sensor horizon. Until the network exists (M4), `mcts-nn` runs
+//! with the [`UniformEvaluator`] — uniform prior, constant value 0 — so its numbers say nothing
+//! yet about the trained agent.
 
 use zerodrive_core::action::Action;
+use zerodrive_core::belief::PaperFilter;
+use zerodrive_core::observation::Observation;
 use zerodrive_core::rng::splitmix64;
-use zerodrive_core::scene::Scene;
-use zerodrive_core::search::{Budget, NoClock, Node, Planner, SearchConfig, UniformEvaluator};
+use zerodrive_core::scene::{Drivers, Scene};
+use zerodrive_core::search::{
+    Belief, Budget, NoClock, Node, Planner, SearchConfig, UniformEvaluator,
+};
+use zerodrive_core::{Error, GenerativeModel};
 
 use super::{Agent, AgentInput};
 use crate::seeds::Stream;
+use crate::sensor;
+
+/// What the search starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
+pub enum BeliefMode {
+    /// The whole true state with the true drivers.
+    TrueState,
+    /// The observed vehicles with their true drivers.
+    Omniscient,
+    /// The observed vehicles with the particle filter's most likely drivers.
+    Pf,
+}
+
+impl BeliefMode {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            BeliefMode::TrueState => "true-state",
+            BeliefMode::Omniscient => "omniscient",
+            BeliefMode::Pf => "pf",
+        }
+    }
+}
+
+/// The paper's particle filter on the heap (it is 376 KiB; a `static` holds it on an ECU).
+#[derive(Clone, Debug)]
+pub struct BoxedFilter(pub Box<PaperFilter>);
+
+impl Belief for BoxedFilter {
+    fn observe(&mut self, obs: &Observation, model: &GenerativeModel) -> Result<(), Error> {
+        self.0.observe(obs, model)
+    }
+    fn scene(&self) -> Option<&Scene> {
+        self.0.last_scene()
+    }
+    fn drivers(&self) -> Drivers {
+        self.0.most_likely_drivers()
+    }
+    fn reseed(&mut self, seed: u64) {
+        self.0.reseed(seed)
+    }
+}
 
 /// An agent that decides by tree search.
 pub struct SearchAgent {
-    planner: Planner<Box<[Node<Scene>]>>,
+    planner: Planner<Box<[Node<Scene>]>, BoxedFilter>,
     evaluator: UniformEvaluator,
     iterations: u32,
+    mode: BeliefMode,
 }
 
 impl SearchAgent {
-    /// A search agent with `config`, `iterations` per decision and a tree of `iterations + 1`
-    /// nodes (each iteration adds at most one). `iterations` is at least 1.
-    pub fn new(config: SearchConfig, iterations: u32) -> Self {
+    /// A search agent with `config`, `iterations` per decision (at least 1) and a tree of
+    /// `iterations + 1` nodes (each iteration adds at most one).
+    pub fn new(config: SearchConfig, iterations: u32, mode: BeliefMode) -> Self {
         let iterations = iterations.max(1);
         let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
         let planner = match Planner::with_storage(storage, config, 0) {
-            Ok(p) => p,
+            Ok(p) => p.with_belief(BoxedFilter(Box::new(PaperFilter::new()))),
             // The configs passed here are the core's validated constants.
             Err(e) => panic!("invalid search configuration: {e}"),
         };
@@ -35,29 +90,55 @@ impl SearchAgent {
             planner,
             evaluator: UniformEvaluator { value: 0.0 },
             iterations,
+            mode,
         }
+    }
+
+    fn decide(&mut self, input: &AgentInput<'_>) -> Result<Action, Error> {
+        let (model, budget) = (input.model, Budget::iterations(self.iterations));
+        let ev = &mut self.evaluator;
+        let decision = match self.mode {
+            BeliefMode::TrueState => {
+                self.planner
+                    .decide(model, input.drivers, input.scene, ev, budget, &NoClock)?
+            }
+            BeliefMode::Omniscient => {
+                let obs = sensor::observe(input.scene, model.params());
+                let scene = obs.to_scene(model.params())?;
+                let drivers = sensor::true_drivers(&obs, input.drivers);
+                self.planner
+                    .decide(model, &drivers, &scene, ev, budget, &NoClock)?
+            }
+            BeliefMode::Pf => {
+                self.planner
+                    .observe(&sensor::observe(input.scene, model.params()), model)?;
+                self.planner
+                    .decide_from_belief(model, ev, budget, &NoClock)?
+            }
+        };
+        Ok(decision.action)
     }
 }
 
 impl Agent for SearchAgent {
     fn reset(&mut self, episode_seed: u64) {
         self.planner
-            .reseed(splitmix64(episode_seed ^ Stream::Agent as u64));
+            .reseed_all(splitmix64(episode_seed ^ Stream::Agent as u64));
     }
 
     fn act(&mut self, input: &AgentInput<'_>) -> Action {
-        let budget = Budget::iterations(self.iterations);
-        match self.planner.decide(
-            input.model,
-            input.drivers,
-            input.scene,
-            &mut self.evaluator,
-            budget,
-            &NoClock,
-        ) {
-            Ok(d) => d.action,
-            // The runner validated the state; should the planner still refuse, keep the ACC.
-            Err(_) => input.legal.iter().next().unwrap_or(Action::Keep),
+        match self.decide(input) {
+            Ok(a) if input.legal.contains(a) => a,
+            // The runner validated the state; should the planner still refuse, or pick an
+            // action pruned in the true state (the belief's drivers differ), keep the ACC or
+            // continue the lane change.
+            _ => {
+                if input.legal.contains(Action::Keep) {
+                    Action::Keep
+                } else {
+                    input.legal.iter().next().unwrap_or(Action::Keep)
+                }
+            }
         }
     }
 }

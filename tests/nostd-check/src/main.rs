@@ -6,6 +6,9 @@
 
 use core::panic::PanicInfo;
 
+use zerodrive_core::belief::ParticleFilter;
+use zerodrive_core::observation::{Observation, ObservedVehicle};
+use zerodrive_core::search::{Budget, NoClock, Node, Planner, SearchConfig, UniformEvaluator};
 use zerodrive_core::{
     AccState, Action, Case, DriverParams, Drivers, GenerativeModel, Rng, Scene, VehicleState,
 };
@@ -18,17 +21,57 @@ fn panic(_info: &PanicInfo) -> ! {
 fn drive() -> Result<(), zerodrive_core::Error> {
     let model = GenerativeModel::paper(Case::Exit);
     let ego = VehicleState::in_lane(0.0, 20.0, 3);
-    let others = [VehicleState::in_lane(40.0, 18.0, 3), VehicleState::in_lane(-30.0, 24.0, 2)];
+    let others = [
+        VehicleState::in_lane(40.0, 18.0, 3),
+        VehicleState::in_lane(-30.0, 24.0, 2),
+    ];
     let mut scene = Scene::new(ego, AccState::NORMAL, &others)?;
     let drivers = Drivers::new(&[DriverParams::TIMID, DriverParams::AGGRESSIVE])?;
     let mut rng = Rng::from_seed(1);
     for _ in 0..20 {
         let legal = model.legal_actions(&scene, &drivers)?;
-        let action = if legal.contains(Action::Right) { Action::Right } else { Action::Keep };
-        let action = if legal.contains(action) { action } else { Action::Left };
+        let action = if legal.contains(Action::Right) {
+            Action::Right
+        } else {
+            Action::Keep
+        };
+        let action = if legal.contains(action) {
+            action
+        } else {
+            Action::Left
+        };
         model.step(&mut scene, &drivers, action, &mut rng)?;
     }
-    scene.validate(model.params())
+    scene.validate(model.params())?;
+
+    // The planner with its particle filter, on the stack: search, observe, decide.
+    let mut planner = Planner::<[Node<Scene>; 32], ParticleFilter<16>>::with_particle_filter(
+        SearchConfig::MCTS_NN,
+    );
+    planner.reseed_all(7);
+    let mut ev = UniformEvaluator { value: 10.0 };
+    planner.decide(
+        &model,
+        &drivers,
+        &scene,
+        &mut ev,
+        Budget::iterations(20),
+        &NoClock,
+    )?;
+    let car = ObservedVehicle {
+        id: 1,
+        x: scene.ego.x + 30.0,
+        y: 2.0,
+        vx: 18.0,
+        vy: 0.0,
+    };
+    planner.observe(&Observation::new(scene.ego, scene.acc, &[car])?, &model)?;
+    let d = planner.decide_from_belief(&model, &mut ev, Budget::iterations(20), &NoClock)?;
+    if d.iterations == 20 {
+        Ok(())
+    } else {
+        Err(zerodrive_core::Error::EmptyBudget)
+    }
 }
 
 // `main` is called by the C runtime's start files; `no_mangle` is the one unsafe attribute here.

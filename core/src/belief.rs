@@ -1,0 +1,386 @@
+//! The belief over the surrounding drivers: a particle filter factorised per tracked vehicle
+//! (SPEC §4, paper Sect. "Belief state estimator").
+//!
+//! A fixed arena of `N_max` tracks × `M` particles of the eight driver parameters. Per
+//! observation, for every vehicle seen both now and at the previous observation:
+//! 1. **resample** `M` particles in proportion to the weights (low-variance resampling);
+//! 2. **predict** the vehicle's speed and lane one step on from the *previous observed scene*
+//!    with each particle's parameters: MOBIL for the lane (a car already between lanes moves on),
+//!    then the IDM towards its leader in the lanes it then occupies, with the model's speed noise
+//!    `(σ_vel/Δt)·w` and the `−b_max` limit. The other cars in that scene take their own track's
+//!    most likely particle (fixed before any track is updated, so the order of tracks does not
+//!    matter). The other cars' simultaneous moves and the noise cap of the full model are left
+//!    out of the prediction;
+//! 3. **weight** `W_k = exp(−(v' − v̂'_k)²/(2σ_vel²))`, times `γ_lane` = 0.2 when the predicted lane
+//!    differs from the observed one, Eq. (18). Weights are kept as logarithms, so no product
+//!    underflows; "every weight is zero" means every `W_k` would be below the smallest positive
+//!    `f32`, and then the track is **reseeded** from the copula prior;
+//! 4. **roughen**: Gaussian noise with a standard deviation of 0.2 × the particles' sample
+//!    standard deviation is added to 10 % of the particles (every tenth, from a random offset),
+//!    clipped to the timid–aggressive range, against particle deprivation.
+//!
+//! A vehicle seen for the first time gets a free slot seeded from the prior; a track whose id is
+//! no longer observed frees its slot. A rejected observation leaves the belief as it was.
+
+use crate::copula::DriverSampler;
+use crate::error::Error;
+use crate::idm::{self, Leader};
+use crate::mobil;
+use crate::model::{GenerativeModel, integrate};
+use crate::observation::Observation;
+use crate::params::DriverParams;
+use crate::rng::Rng;
+use crate::scene::{Drivers, N_MAX, Scene};
+
+const D: usize = DriverParams::COUNT;
+
+/// Penalty factor on a particle whose predicted lane differs from the observed one, `γ_lane`.
+pub const GAMMA_LANE: f32 = 0.2;
+/// Fraction of particles roughened each update.
+pub const ROUGHEN_EVERY: usize = 10;
+/// Roughening standard deviation relative to the particles' sample standard deviation.
+pub const ROUGHEN_SCALE: f32 = 0.2;
+
+/// `ln` of the smallest positive normal `f32`: a weight below this is zero in `f32`.
+const LN_MIN_WEIGHT: f32 = -87.3;
+
+/// The particles of one tracked vehicle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track<const M: usize> {
+    id: u32,
+    active: bool,
+    observations: u32,
+    particles: [[f32; D]; M],
+    log_weights: [f32; M],
+}
+
+impl<const M: usize> Track<M> {
+    const EMPTY: Self = Self {
+        id: 0,
+        active: false,
+        observations: 0,
+        particles: [[0.0; D]; M],
+        log_weights: [0.0; M],
+    };
+
+    /// The track id.
+    pub fn id(&self) -> u32 {
+        self.id
+    }
+
+    /// How many observations of the vehicle the track has absorbed (1 after the first).
+    pub fn observations(&self) -> u32 {
+        self.observations
+    }
+
+    /// The particle with the highest weight, `ŝ^d_max` (ties: the lowest index).
+    pub fn most_likely(&self) -> DriverParams {
+        let mut best = 0;
+        for k in 1..M {
+            if self.log_weights[k] > self.log_weights[best] {
+                best = k;
+            }
+        }
+        DriverParams::from_array(self.particles.get(best).copied().unwrap_or([0.0; D]))
+    }
+
+    /// The particles.
+    pub fn particles(&self) -> &[[f32; D]; M] {
+        &self.particles
+    }
+
+    /// The normalised weights, written into `out`.
+    pub fn weights(&self, out: &mut [f32; M]) {
+        normalised_weights(&self.log_weights, out);
+    }
+}
+
+fn normalised_weights<const M: usize>(log_w: &[f32; M], out: &mut [f32; M]) {
+    let max = log_w.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut sum = 0.0;
+    for (o, &l) in out.iter_mut().zip(log_w) {
+        *o = libm::expf(l - max);
+        sum += *o;
+    }
+    if sum > 0.0 && sum.is_finite() {
+        out.iter_mut().for_each(|w| *w /= sum);
+    } else {
+        out.iter_mut().for_each(|w| *w = 1.0 / M as f32);
+    }
+}
+
+/// The factorised particle filter: `N_max` tracks of `M` particles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParticleFilter<const M: usize> {
+    tracks: [Track<M>; N_MAX],
+    scratch: [[f32; D]; M],
+    previous: Option<(Observation, Scene)>,
+    rng: Option<Rng>,
+    seed: u64,
+    sampler: Option<DriverSampler>,
+    reseeds: u32,
+}
+
+/// The paper's filter: 500 particles per track.
+pub type PaperFilter = ParticleFilter<500>;
+
+impl<const M: usize> Default for ParticleFilter<M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const M: usize> ParticleFilter<M> {
+    /// An empty filter; `const`, so it can live in a `static`. Seed 0 until [`Self::reseed`].
+    pub const fn new() -> Self {
+        Self {
+            tracks: [const { Track::EMPTY }; N_MAX],
+            scratch: [[0.0; D]; M],
+            previous: None,
+            rng: None,
+            seed: 0,
+            sampler: None,
+            reseeds: 0,
+        }
+    }
+
+    /// Forgets every track and restarts the random stream from `seed`.
+    pub fn reseed(&mut self, seed: u64) {
+        self.tracks.iter_mut().for_each(|t| t.active = false);
+        self.previous = None;
+        self.seed = seed;
+        self.rng = Some(Rng::with_stream(seed, 0xbe11ef));
+        self.reseeds = 0;
+    }
+
+    /// The active tracks.
+    pub fn tracks(&self) -> impl Iterator<Item = &Track<M>> {
+        self.tracks.iter().filter(|t| t.active)
+    }
+
+    /// The track of vehicle `id`, if any.
+    pub fn track(&self, id: u32) -> Option<&Track<M>> {
+        self.tracks().find(|t| t.id == id)
+    }
+
+    /// How often a track was reseeded because every weight vanished.
+    pub fn reseed_count(&self) -> u32 {
+        self.reseeds
+    }
+
+    /// The scene of the last observation (vehicles in observation order), if any.
+    pub fn last_scene(&self) -> Option<&Scene> {
+        self.previous.as_ref().map(|(_, s)| s)
+    }
+
+    /// The most likely drivers for the vehicles of the last observation, in its order: the
+    /// drivers the search assumes.
+    pub fn most_likely_drivers(&self) -> Drivers {
+        let mut d = Drivers::default();
+        if let Some((obs, _)) = &self.previous {
+            for v in &obs.vehicles {
+                let p = self
+                    .track(v.id)
+                    .map_or(DriverParams::NORMAL, Track::most_likely);
+                let _ = d.others.push(p);
+            }
+        }
+        d
+    }
+
+    /// Takes in one observation. Invalid input is refused and leaves the belief unchanged.
+    pub fn observe(&mut self, obs: &Observation, model: &GenerativeModel) -> Result<(), Error> {
+        let scene = obs.to_scene(model.params())?;
+        let seed = self.seed;
+        if self.sampler.is_none() {
+            self.sampler = Some(DriverSampler::paper());
+        }
+        let mut rng = self
+            .rng
+            .take()
+            .unwrap_or_else(|| Rng::with_stream(seed, 0xbe11ef));
+
+        // Drivers of the previous scene, fixed before any track moves.
+        let previous_drivers = self.most_likely_drivers();
+        let mut seen = [false; N_MAX];
+        for (j, v) in obs.vehicles.iter().enumerate() {
+            let slot = match self.tracks.iter().position(|t| t.active && t.id == v.id) {
+                Some(s) => s,
+                None => match self.tracks.iter().position(|t| !t.active) {
+                    Some(s) => {
+                        self.seed_track(s, v.id, &mut rng);
+                        s
+                    }
+                    // Cannot happen (at most N_max vehicles, N_max slots), but never panic.
+                    None => continue,
+                },
+            };
+            seen[slot] = true;
+            let Some(observed) = scene.others.get(j) else {
+                continue;
+            };
+            let prev_index = self
+                .previous
+                .as_ref()
+                .and_then(|(po, _)| po.vehicles.iter().position(|w| w.id == v.id));
+            if let (Some(k), Some((_, prev_scene))) = (prev_index, &self.previous) {
+                let prev_scene = prev_scene.clone();
+                self.update_track(
+                    slot,
+                    &prev_scene,
+                    k + 1,
+                    &previous_drivers,
+                    observed,
+                    model,
+                    &mut rng,
+                );
+            }
+            if let Some(t) = self.tracks.get_mut(slot) {
+                t.observations = t.observations.saturating_add(1);
+            }
+        }
+        for (t, s) in self.tracks.iter_mut().zip(seen) {
+            if !s {
+                t.active = false;
+            }
+        }
+        self.previous = Some((obs.clone(), scene));
+        self.rng = Some(rng);
+        Ok(())
+    }
+
+    fn seed_track(&mut self, slot: usize, id: u32, rng: &mut Rng) {
+        let Some(sampler) = &self.sampler else { return };
+        if let Some(t) = self.tracks.get_mut(slot) {
+            t.id = id;
+            t.active = true;
+            t.observations = 0;
+            for p in t.particles.iter_mut() {
+                *p = sampler.sample(rng).to_array();
+            }
+            t.log_weights = [0.0; M];
+        }
+    }
+
+    /// Resample, predict, weight and roughen one track; `i` is the vehicle's index in
+    /// `prev_scene` (1-based, 0 is the ego).
+    #[allow(clippy::too_many_arguments)]
+    fn update_track(
+        &mut self,
+        slot: usize,
+        prev_scene: &Scene,
+        i: usize,
+        prev_drivers: &Drivers,
+        observed: &crate::scene::VehicleState,
+        model: &GenerativeModel,
+        rng: &mut Rng,
+    ) {
+        let p = model.params();
+        let Some(track) = self.tracks.get_mut(slot) else {
+            return;
+        };
+
+        // 1. Low-variance resampling into the scratch buffer.
+        let mut w = [0.0f32; M];
+        normalised_weights(&track.log_weights, &mut w);
+        let step = 1.0 / M as f32;
+        let mut u = rng.uniform() * step;
+        let (mut j, mut cum) = (0usize, w.first().copied().unwrap_or(0.0));
+        for m in 0..M {
+            while u > cum && j + 1 < M {
+                j += 1;
+                cum += w[j];
+            }
+            self.scratch[m] = track.particles[j];
+            u += step;
+        }
+        track.particles = self.scratch;
+
+        // 2–3. Predict and weight.
+        let mut drivers = prev_drivers.clone();
+        let mut scene = prev_scene.clone();
+        let me = *prev_scene.vehicle(i);
+        let inv_two_var = 1.0 / (2.0 * p.sigma_vel * p.sigma_vel).max(1e-12);
+        let ln_gamma_lane = libm::logf(GAMMA_LANE);
+        let mut max_log = f32::NEG_INFINITY;
+        for k in 0..M {
+            let driver = DriverParams::from_array(track.particles[k]);
+            if let Some(d) = drivers.others.get_mut(i - 1) {
+                *d = driver;
+            }
+            *scene.vehicle_mut(i) = me;
+            let dir = if me.is_between_lanes() {
+                Some(me.lane_change)
+            } else {
+                mobil::decide(&scene, &drivers, p, i)
+            };
+            if let Some(dir) = dir {
+                scene.vehicle_mut(i).shift_lateral(dir);
+            }
+            let predicted_lane = scene.vehicle(i).half_lane;
+            let leader = scene.leader(i, p).map(|l| Leader { gap: l.gap, v: l.v });
+            let a = idm::acceleration(&driver, me.v, leader) + p.sigma_vel / p.dt * rng.normal();
+            let (_, v_pred) = integrate(me.v, a.max(-p.b_max), p.dt);
+            let dv = observed.v - v_pred;
+            let mut log_w = -dv * dv * inv_two_var;
+            if predicted_lane != observed.half_lane {
+                log_w += ln_gamma_lane;
+            }
+            if !log_w.is_finite() {
+                log_w = f32::NEG_INFINITY;
+            }
+            track.log_weights[k] = log_w;
+            max_log = max_log.max(log_w);
+        }
+        if max_log.is_nan() || max_log <= LN_MIN_WEIGHT {
+            // Every weight is zero in f32: nothing here explains the observation.
+            self.reseeds = self.reseeds.saturating_add(1);
+            let id = track.id;
+            let obs_count = track.observations;
+            self.seed_track(slot, id, rng);
+            if let Some(t) = self.tracks.get_mut(slot) {
+                t.observations = obs_count;
+            }
+            return;
+        }
+        track.log_weights.iter_mut().for_each(|l| *l -= max_log);
+
+        // 4. Roughen every tenth particle from a random offset.
+        let (lo, hi) = bounds();
+        let mut mean = [0.0f32; D];
+        let mut var = [0.0f32; D];
+        for part in track.particles.iter() {
+            for d in 0..D {
+                mean[d] += part[d] / M as f32;
+            }
+        }
+        for part in track.particles.iter() {
+            for d in 0..D {
+                let x = part[d] - mean[d];
+                var[d] += x * x / (M.max(2) - 1) as f32;
+            }
+        }
+        let offset = rng.below(ROUGHEN_EVERY as u32) as usize;
+        let mut k = offset;
+        while k < M {
+            for d in 0..D {
+                let sd = ROUGHEN_SCALE * libm::sqrtf(var[d]);
+                let x = track.particles[k][d] + sd * rng.normal();
+                track.particles[k][d] = x.clamp(lo[d], hi[d]);
+            }
+            k += ROUGHEN_EVERY;
+        }
+    }
+}
+
+/// Per-parameter lower and upper ends of the timid–aggressive range.
+fn bounds() -> ([f32; D], [f32; D]) {
+    let (t, a) = (
+        DriverParams::TIMID.to_array(),
+        DriverParams::AGGRESSIVE.to_array(),
+    );
+    (
+        core::array::from_fn(|d| t[d].min(a[d])),
+        core::array::from_fn(|d| t[d].max(a[d])),
+    )
+}
