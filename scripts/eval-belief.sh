@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Standard MCTS (n = 2000) on the 100 fixed evaluation episodes (seed 1) of both cases, planning
+# from the sensor view with the particle filter (pf) and with the true drivers (omniscient):
+# the gap is the value of inferring driver intent. Writes results/mcts-<case>-<belief>-n2000.json;
+# an existing result is kept (delete it to rerun).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release -q
+mkdir -p results
+for c in exit continuous; do
+  for b in omniscient pf; do
+    out="results/mcts-$c-$b-n2000.json"
+    if [ -s "$out" ]; then echo "keeping $out"; continue; fi
+    ./target/release/zerodrive eval --case "$c" --agent mcts --episodes 100 --seed 1 \
+      --iterations 2000 --belief "$b" --json > "$out.tmp"
+    mv "$out.tmp" "$out"
+  done
+done
