@@ -17,6 +17,7 @@
 //! - [`action`]: the ego's five actions, the ACC logic and the safety pruning.
 //! - [`policy`]: the rule-based ego policies (IDM, IDM/MOBIL, exit IDM) of the baselines.
 //! - [`model`]: the generative model `G(s, a) -> (s', r)` with its noise, reward and terminal test.
+//! - [`network`]: the policy/value network: features, f32 and int8 forward passes.
 //! - [`rng`]: the seeded random-number generator every random choice flows from.
 //! - [`error`]: the typed errors that bad input gets instead of a panic.
 //!
@@ -32,6 +33,7 @@ pub mod error;
 pub mod idm;
 pub mod mobil;
 pub mod model;
+pub mod network;
 pub mod observation;
 pub mod params;
 pub mod policy;

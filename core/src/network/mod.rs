@@ -1,0 +1,300 @@
+//! The policy/value network `f_θ(s) = (p(s, θ), V(s, θ))`, Eq. (3): features, weights, and the
+//! hand-written f32 and int8 forward passes. The core only runs it; training lives on the host.
+//!
+//! Architecture (SPEC §5, from the authors' code): each of the 20 vehicle slots goes through the
+//! same two layers 4→32→32 (ReLU) — the paper's 1-D convolutions — and a max-pool over slots
+//! makes the result independent of slot order; the pooled 32 values and the 7 ego features go
+//! through two dense layers of 64 (ReLU) into a policy head (32, ReLU, 5, softmax) and a value
+//! head (32, ReLU, 1, sigmoid × 1/(1−γ)). All empty slots hold the same padding, so its slot
+//! embedding is computed once, not once per empty slot.
+//!
+//! - [`features`]: the input ξ.
+//! - [`weights`]: the f32 weights as plain arrays (from RAM during training, or baked in).
+//! - [`quantize`]: the int8 arithmetic, shared with `build.rs`.
+//! - [`int8`]: the quantised network and its forward pass.
+
+pub mod features;
+pub mod int8;
+pub mod quantize;
+pub mod weights;
+
+use crate::action::{Action, ActionMask};
+use crate::model::Case;
+use crate::params::Params;
+use crate::scene::Scene;
+use crate::search::{Evaluation, Evaluator};
+
+pub use features::Features;
+pub use weights::NetworkWeights;
+
+use features::{EMPTY_SLOT, SLOTS};
+use weights::{DENSE1_IN, SLOT_WIDTH};
+
+/// The raw outputs of a forward pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NetworkOutput {
+    /// Policy logits, by action index.
+    pub logits: [f32; Action::COUNT],
+    /// Value logit (before the sigmoid).
+    pub value_logit: f32,
+}
+
+impl NetworkOutput {
+    /// Prior `softmax(logits)` and value `sigmoid(value_logit)·q_max`.
+    pub fn evaluation(&self, q_max: f32) -> Evaluation {
+        let max = self
+            .logits
+            .iter()
+            .copied()
+            .fold(f32::NEG_INFINITY, f32::max);
+        let mut prior = self.logits.map(|l| libm::expf(l - max));
+        let sum: f32 = prior.iter().sum();
+        prior.iter_mut().for_each(|p| *p /= sum);
+        let value = q_max / (1.0 + libm::expf(-self.value_logit));
+        Evaluation { prior, value }
+    }
+}
+
+/// Per-layer activation ranges seen in forward passes: the int8 calibration data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActivationRanges {
+    /// `[min, max]` per quantisation point, in [`ActivationRanges::NAMES`] order.
+    pub ranges: [[f32; 2]; 7],
+}
+
+impl ActivationRanges {
+    /// The quantisation points: slot input, slot1 output, pooled slots together with the ego
+    /// features (dense1's input is one tensor), dense1, dense2, policy1 and value1 outputs.
+    pub const NAMES: [&'static str; 7] = [
+        "slot_input",
+        "slot1",
+        "dense1_input",
+        "dense1",
+        "dense2",
+        "policy1",
+        "value1",
+    ];
+
+    /// Nothing seen yet.
+    pub const EMPTY: Self = Self {
+        ranges: [[f32::INFINITY, f32::NEG_INFINITY]; 7],
+    };
+
+    fn see(&mut self, point: usize, xs: &[f32]) {
+        if let Some(r) = self.ranges.get_mut(point) {
+            for &x in xs {
+                r[0] = r[0].min(x);
+                r[1] = r[1].max(x);
+            }
+        }
+    }
+}
+
+impl NetworkWeights {
+    /// The forward pass.
+    pub fn forward(&self, f: &Features) -> NetworkOutput {
+        self.forward_recording(f, None)
+    }
+
+    /// The forward pass, widening `ranges` by every activation it computes.
+    pub fn forward_recording(
+        &self,
+        f: &Features,
+        mut ranges: Option<&mut ActivationRanges>,
+    ) -> NetworkOutput {
+        let mut see = |point: usize, xs: &[f32]| {
+            if let Some(r) = ranges.as_deref_mut() {
+                r.see(point, xs);
+            }
+        };
+        let mut pooled = [f32::NEG_INFINITY; SLOT_WIDTH];
+        let filled = f.filled.min(SLOTS);
+        let padding = (filled < SLOTS).then_some(&EMPTY_SLOT);
+        for slot in f.slots[..filled].iter().chain(padding) {
+            see(0, slot);
+            let h1 = self.slot1.apply(slot, true);
+            see(1, &h1);
+            let h2 = self.slot2.apply(&h1, true);
+            for (p, h) in pooled.iter_mut().zip(h2) {
+                *p = p.max(h);
+            }
+        }
+        let mut x = [0.0f32; DENSE1_IN];
+        x[..SLOT_WIDTH].copy_from_slice(&pooled);
+        x[SLOT_WIDTH..].copy_from_slice(&f.ego);
+        see(2, &x);
+        let d1 = self.dense1.apply(&x, true);
+        see(3, &d1);
+        let d2 = self.dense2.apply(&d1, true);
+        see(4, &d2);
+        let p1 = self.policy1.apply(&d2, true);
+        see(5, &p1);
+        let v1 = self.value1.apply(&d2, true);
+        see(6, &v1);
+        NetworkOutput {
+            logits: self.policy2.apply(&p1, false),
+            value_logit: self.value2.apply(&v1, false)[0],
+        }
+    }
+
+    /// Multiply-accumulates of one forward pass with `filled` vehicles (plus one padding slot
+    /// when any slot is empty).
+    pub fn macs(filled: usize) -> usize {
+        use weights::Dense;
+        let slots = filled.min(SLOTS) + usize::from(filled < SLOTS);
+        slots * (Dense::<32, 4>::MACS + Dense::<32, 32>::MACS)
+            + Dense::<64, 39>::MACS
+            + Dense::<64, 64>::MACS
+            + 2 * Dense::<32, 64>::MACS
+            + Dense::<5, 32>::MACS
+            + Dense::<1, 32>::MACS
+    }
+}
+
+/// The f32 network as the search's evaluator.
+#[derive(Clone, Copy, Debug)]
+pub struct NetworkF32<'a> {
+    /// The weights.
+    pub weights: &'a NetworkWeights,
+    /// Model parameters (for ξ and `Q_max`).
+    pub params: &'a Params,
+    /// The case (for ξ6).
+    pub case: Case,
+}
+
+impl Evaluator<Scene> for NetworkF32<'_> {
+    fn evaluate(&mut self, state: &Scene, _legal: ActionMask) -> Evaluation {
+        let f = Features::of(state, self.params, self.case);
+        self.weights.forward(&f).evaluation(self.params.q_max())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::int8::QuantizedNetwork;
+    use super::quantize::{requantize, rounding_right_shift};
+    use super::*;
+    use crate::rng::Rng;
+
+    fn random_features(rng: &mut Rng, filled: usize) -> Features {
+        let mut f = Features {
+            ego: core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0),
+            slots: [EMPTY_SLOT; SLOTS],
+            filled,
+        };
+        for s in f.slots[..filled].iter_mut() {
+            *s = core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0);
+        }
+        f
+    }
+
+    #[test]
+    fn slot_order_and_padding_do_not_matter() {
+        let w = NetworkWeights::initialised(3);
+        let mut rng = Rng::from_seed(1);
+        for filled in [0usize, 1, 7, 19, 20] {
+            let f = random_features(&mut rng, filled);
+            let out = w.forward(&f);
+            // Reverse the filled slots.
+            let mut g = f;
+            g.slots[..filled].reverse();
+            assert_eq!(w.forward(&g), out);
+            // Declaring padding slots as filled changes nothing either.
+            let mut h = f;
+            h.filled = SLOTS;
+            assert_eq!(w.forward(&h), out, "filled {filled}");
+        }
+    }
+
+    #[test]
+    fn softmax_and_value_range() {
+        let w = NetworkWeights::initialised(4);
+        let f = random_features(&mut Rng::from_seed(2), 5);
+        let e = w.forward(&f).evaluation(20.0);
+        assert!((e.prior.iter().sum::<f32>() - 1.0).abs() < 1e-5);
+        assert!(e.value > 0.0 && e.value < 20.0);
+        assert_eq!(NetworkWeights::initialised(4), w);
+        assert_ne!(NetworkWeights::initialised(5), w);
+    }
+
+    /// Reference: exact rational `acc·m0/2^(31+r)` rounded half away from zero, in i128.
+    fn reference(acc: i32, m0: i32, r: i32) -> i64 {
+        let p = acc as i128 * m0 as i128;
+        let s = 31 + r;
+        let v = if s <= 0 {
+            p << (-s)
+        } else {
+            let d = 1i128 << s;
+            let q = p.abs() / d;
+            let rem = p.abs() % d;
+            let q = if 2 * rem >= d { q + 1 } else { q };
+            if p < 0 { -q } else { q }
+        };
+        v.clamp(i32::MIN as i128, i32::MAX as i128) as i64
+    }
+
+    #[test]
+    fn requantisation_is_bit_exact_on_edge_cases() {
+        let accs = [
+            0,
+            1,
+            -1,
+            2,
+            -2,
+            3,
+            -3,
+            127,
+            -128,
+            1 << 20,
+            -(1 << 20),
+            i32::MAX,
+            i32::MIN,
+            12345,
+            -12345,
+        ];
+        let m0s = [1 << 30, (1 << 30) + 1, i32::MAX, 1_518_500_250];
+        let rs = [-1, 0, 1, 5, 13, 20, 31];
+        for &acc in &accs {
+            for &m0 in &m0s {
+                for &r in &rs {
+                    assert_eq!(
+                        requantize(acc, m0, r) as i64,
+                        reference(acc, m0, r),
+                        "{acc} {m0} {r}"
+                    );
+                }
+            }
+        }
+        // Half-way cases round away from zero.
+        assert_eq!(rounding_right_shift(3, 1), 2);
+        assert_eq!(rounding_right_shift(-3, 1), -2);
+        assert_eq!(rounding_right_shift(5, 2), 1);
+        assert_eq!(rounding_right_shift(-6, 2), -2);
+    }
+
+    #[test]
+    fn int8_tracks_f32_on_calibrated_inputs() {
+        let w = NetworkWeights::initialised(6);
+        let mut rng = Rng::from_seed(8);
+        let mut ranges = ActivationRanges::EMPTY;
+        for k in 0..500 {
+            w.forward_recording(&random_features(&mut rng, k % 21), Some(&mut ranges));
+        }
+        let q = QuantizedNetwork::from_f32(&w, &ranges);
+        let (mut agree, mut close) = (0, 0);
+        for k in 0..500 {
+            let f = random_features(&mut rng, k % 21);
+            let (a, b) = (
+                w.forward(&f).evaluation(20.0),
+                q.forward(&f).evaluation(20.0),
+            );
+            let argmax = |p: &[f32; 5]| (0..5).max_by(|&i, &j| p[i].total_cmp(&p[j])).unwrap();
+            agree += usize::from(argmax(&a.prior) == argmax(&b.prior));
+            close += usize::from((a.value - b.value).abs() <= 0.25);
+        }
+        assert!(
+            agree >= 475 && close >= 495,
+            "argmax agree {agree}/500, |ΔV| ≤ 0.25 {close}/500"
+        );
+    }
+}

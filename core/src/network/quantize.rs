@@ -1,0 +1,146 @@
+//! int8 quantisation arithmetic, self-contained so `core/build.rs` compiles this same file
+//! (`#[path]`) and bakes constants that are bit-identical to what the core computes at run time.
+//!
+//! - Weights: symmetric per output channel, `s_w[c] = max|W[c,·]|/127`, `q = round(w/s_w)` in
+//!   [−127, 127] (a zero row gets `s_w = 1`).
+//! - Biases: int32, `round(b / (s_in·s_w[c]))`, saturated.
+//! - Activations: asymmetric per tensor from a calibrated range `[min, max]` widened to contain 0:
+//!   `s = (max − min)/255`, `z = round(−128 − min/s)` in [−128, 127], `q = clamp(round(x/s) + z)`.
+//! - Requantisation: the real multiplier `M = s_in·s_w[c]/s_out` is stored as a Q31 mantissa
+//!   `m0 ∈ [2^30, 2^31)` and a right shift `r`, `M ≈ m0·2^(−31−r)`; an int32 accumulator becomes
+//!   `round(acc·m0 / 2^(31+r))` computed exactly in i64.
+//! - **Rounding mode: round half away from zero**, everywhere (the float roundings use
+//!   `libm::round`, which rounds half away from zero; the integer shift does the same), so the
+//!   int8 path is bit-exact and testable against a plain integer reference.
+
+/// Quantisation parameters of one activation tensor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActivationQuant {
+    /// Real value of one step.
+    pub scale: f32,
+    /// The int8 code of real 0.
+    pub zero_point: i32,
+}
+
+/// Parameters for a tensor whose values span `[min, max]` (widened to contain 0; a degenerate or
+/// non-finite range gets scale 1/255 around 0).
+pub fn activation_params(min: f32, max: f32) -> ActivationQuant {
+    let (lo, hi) = (min.min(0.0), max.max(0.0));
+    let span = hi - lo;
+    let scale = if span.is_finite() && span > 1e-12 {
+        span / 255.0
+    } else {
+        1.0 / 255.0
+    };
+    let lo = if lo.is_finite() { lo } else { 0.0 };
+    let z = libm::round((-128.0 - lo / scale) as f64) as i32;
+    ActivationQuant {
+        scale,
+        zero_point: z.clamp(-128, 127),
+    }
+}
+
+/// `clamp(round(x/s) + z, −128, 127)`.
+pub fn quantize_activation(x: f32, q: ActivationQuant) -> i8 {
+    let v = libm::round((x / q.scale) as f64) + q.zero_point as f64;
+    v.clamp(-128.0, 127.0) as i8
+}
+
+/// `(q − z)·s`.
+pub fn dequantize_activation(q: i8, p: ActivationQuant) -> f32 {
+    (q as i32 - p.zero_point) as f32 * p.scale
+}
+
+/// The symmetric scale of one weight row.
+pub fn weight_scale(row: &[f32]) -> f32 {
+    let m = row.iter().fold(0.0f32, |m, w| m.max(w.abs()));
+    if m > 0.0 && m.is_finite() {
+        m / 127.0
+    } else {
+        1.0
+    }
+}
+
+/// `clamp(round(w/s), −127, 127)`.
+pub fn quantize_weight(w: f32, scale: f32) -> i8 {
+    libm::round((w / scale) as f64).clamp(-127.0, 127.0) as i8
+}
+
+/// `round(b/(s_in·s_w))`, saturated to i32.
+pub fn quantize_bias(b: f32, s_in: f32, s_w: f32) -> i32 {
+    let v = libm::round(b as f64 / (s_in as f64 * s_w as f64));
+    v.clamp(i32::MIN as f64, i32::MAX as f64) as i32
+}
+
+/// `M` as `(m0, r)` with `M ≈ m0·2^(−31−r)`, `m0 ∈ [2^30, 2^31)`; `M ≤ 0` or non-finite gives
+/// `(0, 0)`, i.e. a zero output.
+pub fn quantize_multiplier(m: f64) -> (i32, i32) {
+    if !(m > 0.0 && m.is_finite()) {
+        return (0, 0);
+    }
+    let (mant, exp) = libm::frexp(m); // m = mant·2^exp, mant ∈ [0.5, 1)
+    let mut m0 = libm::round(mant * 2_147_483_648.0) as i64;
+    let mut exp = exp;
+    if m0 == 1 << 31 {
+        m0 /= 2;
+        exp += 1;
+    }
+    // m = m0·2^(−31)·2^exp, so the right shift beyond 31 is −exp.
+    (m0 as i32, (-exp).clamp(-31, 31))
+}
+
+/// `x / 2^s`, rounded half away from zero (`s` in 0..=62).
+pub fn rounding_right_shift(x: i64, s: u32) -> i64 {
+    if s == 0 {
+        return x;
+    }
+    let s = s.min(62);
+    let half = 1i64 << (s - 1);
+    if x >= 0 {
+        (x + half) >> s
+    } else {
+        -((-x + half) >> s)
+    }
+}
+
+/// `round(acc·m0 / 2^(31+r))`, saturated to i32. `r` is clamped to [−31, 31] (multipliers up to
+/// 2^31), so the shift is never negative.
+pub fn requantize(acc: i32, m0: i32, r: i32) -> i32 {
+    let p = acc as i64 * m0 as i64;
+    let v = rounding_right_shift(p, (31 + r.clamp(-31, 31)) as u32);
+    v.clamp(i32::MIN as i64, i32::MAX as i64) as i32
+}
+
+/// Quantises one dense layer (`weight` row-major `[out][in]`, `in` = `weight.len()/bias.len()`)
+/// whose input has scale `s_in`; with `out_q` the multipliers requantise into that tensor, without
+/// (a head) they are left 0 and the head dequantises with `w_scale`. Writes `out`-long slices.
+#[allow(clippy::too_many_arguments)]
+pub fn quantize_layer(
+    weight: &[f32],
+    bias: &[f32],
+    s_in: f32,
+    out_q: Option<ActivationQuant>,
+    w_out: &mut [i8],
+    b_out: &mut [i32],
+    m_out: &mut [i32],
+    r_out: &mut [i32],
+    scale_out: &mut [f32],
+) {
+    let outs = bias.len();
+    let ins = if outs == 0 { 0 } else { weight.len() / outs };
+    for c in 0..outs {
+        let row = &weight[c * ins..(c + 1) * ins];
+        let s_w = weight_scale(row);
+        for (q, &w) in w_out[c * ins..(c + 1) * ins].iter_mut().zip(row) {
+            *q = quantize_weight(w, s_w);
+        }
+        b_out[c] = quantize_bias(bias[c], s_in, s_w);
+        scale_out[c] = s_w;
+        let (m0, r) = match out_q {
+            Some(q) => quantize_multiplier(s_in as f64 * s_w as f64 / q.scale as f64),
+            None => (0, 0),
+        };
+        m_out[c] = m0;
+        r_out[c] = r;
+    }
+}
