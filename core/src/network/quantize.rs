@@ -127,7 +127,7 @@ pub fn quantize_layer(
     scale_out: &mut [f32],
 ) {
     let outs = bias.len();
-    let ins = if outs == 0 { 0 } else { weight.len() / outs };
+    let ins = weight.len().checked_div(outs).unwrap_or(0);
     for c in 0..outs {
         let row = &weight[c * ins..(c + 1) * ins];
         let s_w = weight_scale(row);
