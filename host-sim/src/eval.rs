@@ -197,6 +197,9 @@ impl Summary {
             "episodes / seed",
             format!("{} / {}", self.episodes, self.seed),
         );
+        if let (Some(n), Some(b)) = (self.iterations, &self.belief) {
+            row("search", format!("n = {n}, belief {b}"));
+        }
         row(
             "mean speed (m/s)",
             format!("{:.3} ± {:.3}", self.mean_speed, self.mean_speed_stderr),

@@ -10,6 +10,7 @@
 //! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
 //! - [`sensor`]: what the ego observes of the true state.
 //! - [`render`]: SVG drawings of an episode.
+//! - [`weights_io`]: weights files, int8 calibration, the manifest.
 //! - [`scenario`]: the paper's two hand-built situations (double lane change, exit special).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -22,3 +23,4 @@ pub mod render;
 pub mod scenario;
 pub mod seeds;
 pub mod sensor;
+pub mod weights_io;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use zerodrive_core::{Case, GenerativeModel};
-use zerodrive_sim::agents::{AgentKind, BeliefMode, DEFAULT_ITERATIONS};
+use zerodrive_sim::agents::{AgentKind, AgentOptions, BeliefMode, DEFAULT_ITERATIONS, NetKind};
 use zerodrive_sim::belief_run::{PARAMETER_NAMES, error_svg, run_belief_episode};
 use zerodrive_sim::episode::{initial_state, run_from};
 use zerodrive_sim::eval::evaluate;
@@ -41,6 +41,19 @@ impl From<CaseArg> for Case {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Write deterministically initialised (untrained) weights for both cases, with int8
+    /// calibration on recorded IDM/MOBIL states, and their manifest.
+    InitWeights {
+        /// Output folder.
+        #[arg(long, default_value = "weights")]
+        out: PathBuf,
+        /// Initialisation seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Episodes of recorded states for the calibration (seed 7000 + episode index).
+        #[arg(long, default_value_t = 20)]
+        calibration_episodes: u64,
+    },
     /// Run the particle filter along one episode and report its estimation error over time.
     Belief {
         /// Test case.
@@ -107,6 +120,12 @@ enum Command {
         /// with true drivers, or the observation with the particle filter's drivers.
         #[arg(long, value_enum, default_value_t = BeliefMode::TrueState)]
         belief: BeliefMode,
+        /// Forward pass of mcts-nn: int8 (the deployed path) or f32.
+        #[arg(long, value_enum, default_value_t = NetKind::I8)]
+        net: NetKind,
+        /// Weights file for mcts-nn instead of the weights baked into the core.
+        #[arg(long)]
+        weights: Option<PathBuf>,
         /// Print one JSON object on stdout instead of a table.
         #[arg(long)]
         json: bool,
@@ -146,7 +165,11 @@ fn run_scenario(
     let p = sc.model.params();
     let (mut runs, mut solved) = (Vec::new(), 0usize);
     for seed in seeds.clone() {
-        let mut a = agent.build_with(iterations);
+        let opts = AgentOptions {
+            iterations,
+            ..AgentOptions::default()
+        };
+        let mut a = agent.build_opts(&opts, sc.model.case())?;
         let o = sc.run(a.as_mut(), seed).map_err(|e| e.to_string())?;
         let r = &o.result;
         solved += o.solved as usize;
@@ -243,8 +266,45 @@ fn run_belief(
     Ok(())
 }
 
+fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<(), String> {
+    use zerodrive_sim::weights_io::{self, ManifestEntry};
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut manifest = Vec::new();
+    for (k, case) in [Case::Continuous, Case::Exit].into_iter().enumerate() {
+        let w = zerodrive_core::network::NetworkWeights::initialised(seed.wrapping_add(k as u64));
+        let features = weights_io::recorded_features(case, calibration_episodes, 7000);
+        let calib = weights_io::calibrate(&w, &features);
+        let file = format!("{}.safetensors", case.name());
+        let bytes = weights_io::to_safetensors(&w, &calib)?;
+        std::fs::write(out.join(&file), bytes).map_err(|e| format!("cannot write {file}: {e}"))?;
+        manifest.push(ManifestEntry {
+            case: case.name().into(),
+            file,
+            status: "untrained".into(),
+            training_samples: 0,
+            seed: seed.wrapping_add(k as u64),
+            calibration: format!("{} states of {calibration_episodes} IDM/MOBIL episodes, seed 7000", features.len()),
+            source_commit: weights_io::source_commit(),
+            command: format!("zerodrive init-weights --out {} --seed {seed} --calibration-episodes {calibration_episodes}", out.display()),
+            evaluation: None,
+        });
+    }
+    let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
+    std::fs::write(out.join("manifest.json"), text + "\n").map_err(|e| e.to_string())?;
+    eprintln!(
+        "wrote {}/{{continuous,exit}}.safetensors and manifest.json",
+        out.display()
+    );
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::InitWeights {
+            out,
+            seed,
+            calibration_episodes,
+        } => init_weights(out, seed, calibration_episodes),
         Command::Belief {
             case,
             seed,
@@ -272,13 +332,27 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             iterations,
             belief,
+            net,
+            weights,
             json,
         } => {
             if episodes == 0 {
                 return Err("--episodes must be at least 1".into());
             }
             let model = GenerativeModel::paper(case.into());
-            let make = || agent.build_full(iterations, belief);
+            let opts = AgentOptions {
+                iterations,
+                belief,
+                net,
+                weights,
+            };
+            // Fail on a bad weights file once, before the parallel run.
+            agent.build_opts(&opts, model.case())?;
+            let make = || {
+                agent
+                    .build_opts(&opts, model.case())
+                    .unwrap_or_else(|_| agent.build())
+            };
             let mut summary = evaluate(&model, agent.name(), make, episodes, seed, !json)
                 .map_err(|e| e.to_string())?;
             if agent.is_search() {
@@ -307,7 +381,11 @@ fn run(cli: Cli) -> Result<(), String> {
             let model = GenerativeModel::paper(case);
             let es = episode_seed(seed, episode);
             let (scene, drivers) = initial_state(case, model.params(), es);
-            let mut a = agent.build_with(iterations);
+            let opts = AgentOptions {
+                iterations,
+                ..AgentOptions::default()
+            };
+            let mut a = agent.build_opts(&opts, case)?;
             let result = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)
                 .map_err(|e| e.to_string())?;
             let title = format!(

@@ -260,3 +260,52 @@ fn belief_modes_and_the_belief_command() {
     assert!(std::fs::read_to_string(&svg).unwrap().contains("polyline"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn mcts_nn_runs_both_forward_passes_and_runtime_weights() {
+    let weights = format!("{}/../weights/exit.safetensors", env!("CARGO_MANIFEST_DIR"));
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            "mcts-nn",
+            "--episodes",
+            "2",
+            "--iterations",
+            "20",
+            "--belief",
+            "omniscient",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let out = zerodrive(&args);
+        assert!(
+            out.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    // The baked f32 weights and the same file read at run time give the same episodes.
+    assert_eq!(
+        run(&["--net", "f32"]),
+        run(&["--net", "f32", "--weights", &weights])
+    );
+    assert_eq!(
+        run(&["--net", "i8"]),
+        run(&["--net", "i8", "--weights", &weights])
+    );
+    let bad = zerodrive(&[
+        "eval",
+        "--case",
+        "exit",
+        "--agent",
+        "mcts-nn",
+        "--weights",
+        "/nonexistent/w.safetensors",
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("cannot read"));
+}

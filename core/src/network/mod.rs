@@ -12,7 +12,9 @@
 //! - [`weights`]: the f32 weights as plain arrays (from RAM during training, or baked in).
 //! - [`quantize`]: the int8 arithmetic, shared with `build.rs`.
 //! - [`int8`]: the quantised network and its forward pass.
+//! - [`baked`]: the weights turned into constants by `core/build.rs`.
 
+pub mod baked;
 pub mod features;
 pub mod int8;
 pub mod quantize;

@@ -8,9 +8,14 @@ mod rule_based;
 mod search;
 
 pub use rule_based::RuleBased;
-pub use search::{BeliefMode, BoxedFilter, SearchAgent};
+pub use search::{BeliefMode, BoxedFilter, Net, SearchAgent};
+use zerodrive_core::Case;
+use zerodrive_core::network::baked;
+use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::policy::LaneChangeRule;
-use zerodrive_core::search::SearchConfig;
+use zerodrive_core::search::{SearchConfig, UniformEvaluator};
+
+use crate::weights_io;
 
 use zerodrive_core::action::Action;
 use zerodrive_core::scene::{Drivers, Scene};
@@ -49,7 +54,7 @@ pub enum AgentKind {
     ExitIdm,
     /// Standard MCTS: UCT, 20-step IDM/MOBIL rollouts.
     Mcts,
-    /// MCTS/NN (Algorithm 1); uniform evaluator until the network exists.
+    /// MCTS/NN (Algorithm 1), guided by the network.
     MctsNn,
 }
 
@@ -84,21 +89,90 @@ impl AgentKind {
         self.build_full(iterations, BeliefMode::TrueState)
     }
 
-    /// A fresh agent; search agents run `iterations` per decision from `belief` (rule-based
-    /// ones ignore both: they act on the true state).
+    /// A fresh agent; search agents run `iterations` per decision from `belief` with the
+    /// default network (MCTS/NN: the baked int8 weights of the case); rule-based ones ignore both.
     pub fn build_full(self, iterations: u32, belief: BeliefMode) -> Box<dyn Agent> {
-        match self {
+        let opts = AgentOptions {
+            iterations,
+            belief,
+            ..AgentOptions::default()
+        };
+        match self.build_opts(&opts, Case::Continuous) {
+            Ok(a) => a,
+            // Only a weights file can fail, and the defaults name none.
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// A fresh agent with every option; `case` picks the baked weights of MCTS/NN.
+    pub fn build_opts(self, opts: &AgentOptions, case: Case) -> Result<Box<dyn Agent>, String> {
+        let (iterations, belief) = (opts.iterations, opts.belief);
+        Ok(match self {
             AgentKind::Idm => Box::new(RuleBased::new(LaneChangeRule::Never)),
             AgentKind::IdmMobil => Box::new(RuleBased::new(LaneChangeRule::Mobil)),
             AgentKind::ExitIdm => Box::new(RuleBased::new(LaneChangeRule::ExitRight)),
-            AgentKind::Mcts => Box::new(SearchAgent::new(
-                SearchConfig::STANDARD_MCTS,
-                iterations,
-                belief,
-            )),
-            AgentKind::MctsNn => {
-                Box::new(SearchAgent::new(SearchConfig::MCTS_NN, iterations, belief))
+            AgentKind::Mcts => {
+                let net = Net::Uniform(UniformEvaluator { value: 0.0 });
+                Box::new(SearchAgent::new(
+                    SearchConfig::STANDARD_MCTS,
+                    iterations,
+                    belief,
+                    net,
+                ))
             }
+            AgentKind::MctsNn => {
+                let (w, calib) = match &opts.weights {
+                    Some(path) => weights_io::read(path)?,
+                    None => (baked::f32_weights(case).clone(), *baked::calibration(case)),
+                };
+                let net = match opts.net {
+                    NetKind::F32 => Net::F32(Box::new(w)),
+                    NetKind::I8 if opts.weights.is_none() => {
+                        Net::I8(Box::new(baked::i8_network(case).clone()))
+                    }
+                    NetKind::I8 => Net::I8(Box::new(QuantizedNetwork::from_f32(&w, &calib))),
+                };
+                Box::new(SearchAgent::new(
+                    SearchConfig::MCTS_NN,
+                    iterations,
+                    belief,
+                    net,
+                ))
+            }
+        })
+    }
+}
+
+/// Which forward pass MCTS/NN runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+pub enum NetKind {
+    /// The f32 network.
+    F32,
+    /// The int8 network (the deployed path).
+    #[default]
+    I8,
+}
+
+/// Options of the search agents.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AgentOptions {
+    /// Iterations per decision.
+    pub iterations: u32,
+    /// What the search starts from.
+    pub belief: BeliefMode,
+    /// Forward pass of MCTS/NN.
+    pub net: NetKind,
+    /// A weights file to use instead of the baked weights (MCTS/NN).
+    pub weights: Option<std::path::PathBuf>,
+}
+
+impl Default for AgentOptions {
+    fn default() -> Self {
+        Self {
+            iterations: DEFAULT_ITERATIONS,
+            belief: BeliefMode::TrueState,
+            net: NetKind::I8,
+            weights: None,
         }
     }
 }

@@ -8,17 +8,23 @@
 //! - `pf`: the observation with the most likely drivers of the particle filter (SPEC §4).
 //!
 //! `pf` against `omniscient` is the value of inferring driver intent; `omniscient` against
-//! `true-state` the cost of the sensor horizon. Until the network exists (M4), `mcts-nn` runs
-//! with the [`UniformEvaluator`] — uniform prior, constant value 0 — so its numbers say nothing
-//! yet about the trained agent.
+//! `true-state` the cost of the sensor horizon.
+//!
+//! Evaluators: standard MCTS uses the [`UniformEvaluator`] (UCT ignores the prior, and leaf values
+//! come from rollouts); MCTS/NN uses the network — int8 (the deployed path) or f32, with the
+//! weights baked into the core or read from a file at run time. While `weights/manifest.json`
+//! says `untrained`, those weights are the deterministic initialisation, so `mcts-nn` numbers
+//! say nothing yet about the trained agent.
 
 use zerodrive_core::action::Action;
 use zerodrive_core::belief::PaperFilter;
+use zerodrive_core::network::int8::{NetworkI8, QuantizedNetwork};
+use zerodrive_core::network::{NetworkF32, NetworkWeights};
 use zerodrive_core::observation::Observation;
 use zerodrive_core::rng::splitmix64;
 use zerodrive_core::scene::{Drivers, Scene};
 use zerodrive_core::search::{
-    Belief, Budget, NoClock, Node, Planner, SearchConfig, UniformEvaluator,
+    Belief, Budget, Evaluator, NoClock, Node, Planner, SearchConfig, UniformEvaluator,
 };
 use zerodrive_core::{Error, GenerativeModel};
 
@@ -67,10 +73,21 @@ impl Belief for BoxedFilter {
     }
 }
 
+/// Which evaluator guides the search.
+#[derive(Clone, Debug)]
+pub enum Net {
+    /// Uniform prior, constant value (standard MCTS).
+    Uniform(UniformEvaluator),
+    /// The f32 network.
+    F32(Box<NetworkWeights>),
+    /// The int8 network.
+    I8(Box<QuantizedNetwork>),
+}
+
 /// An agent that decides by tree search.
 pub struct SearchAgent {
     planner: Planner<Box<[Node<Scene>]>, BoxedFilter>,
-    evaluator: UniformEvaluator,
+    net: Net,
     iterations: u32,
     mode: BeliefMode,
 }
@@ -78,7 +95,7 @@ pub struct SearchAgent {
 impl SearchAgent {
     /// A search agent with `config`, `iterations` per decision (at least 1) and a tree of
     /// `iterations + 1` nodes (each iteration adds at most one).
-    pub fn new(config: SearchConfig, iterations: u32, mode: BeliefMode) -> Self {
+    pub fn new(config: SearchConfig, iterations: u32, mode: BeliefMode, net: Net) -> Self {
         let iterations = iterations.max(1);
         let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
         let planner = match Planner::with_storage(storage, config, 0) {
@@ -88,32 +105,63 @@ impl SearchAgent {
         };
         Self {
             planner,
-            evaluator: UniformEvaluator { value: 0.0 },
+            net,
             iterations,
             mode,
         }
     }
 
     fn decide(&mut self, input: &AgentInput<'_>) -> Result<Action, Error> {
-        let (model, budget) = (input.model, Budget::iterations(self.iterations));
-        let ev = &mut self.evaluator;
-        let decision = match self.mode {
+        let (params, case) = (input.model.params(), input.model.case());
+        let (planner, mode, n) = (&mut self.planner, self.mode, self.iterations);
+        match &self.net {
+            Net::Uniform(u) => Self::decide_with(planner, mode, n, input, &mut u.clone()),
+            Net::F32(w) => Self::decide_with(
+                planner,
+                mode,
+                n,
+                input,
+                &mut NetworkF32 {
+                    weights: w,
+                    params,
+                    case,
+                },
+            ),
+            Net::I8(q) => Self::decide_with(
+                planner,
+                mode,
+                n,
+                input,
+                &mut NetworkI8 {
+                    network: q,
+                    params,
+                    case,
+                },
+            ),
+        }
+    }
+
+    fn decide_with<E: Evaluator<Scene>>(
+        planner: &mut Planner<Box<[Node<Scene>]>, BoxedFilter>,
+        mode: BeliefMode,
+        iterations: u32,
+        input: &AgentInput<'_>,
+        ev: &mut E,
+    ) -> Result<Action, Error> {
+        let (model, budget) = (input.model, Budget::iterations(iterations));
+        let decision = match mode {
             BeliefMode::TrueState => {
-                self.planner
-                    .decide(model, input.drivers, input.scene, ev, budget, &NoClock)?
+                planner.decide(model, input.drivers, input.scene, ev, budget, &NoClock)?
             }
             BeliefMode::Omniscient => {
                 let obs = sensor::observe(input.scene, model.params());
                 let scene = obs.to_scene(model.params())?;
                 let drivers = sensor::true_drivers(&obs, input.drivers);
-                self.planner
-                    .decide(model, &drivers, &scene, ev, budget, &NoClock)?
+                planner.decide(model, &drivers, &scene, ev, budget, &NoClock)?
             }
             BeliefMode::Pf => {
-                self.planner
-                    .observe(&sensor::observe(input.scene, model.params()), model)?;
-                self.planner
-                    .decide_from_belief(model, ev, budget, &NoClock)?
+                planner.observe(&sensor::observe(input.scene, model.params()), model)?;
+                planner.decide_from_belief(model, ev, budget, &NoClock)?
             }
         };
         Ok(decision.action)

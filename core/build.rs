@@ -1,0 +1,198 @@
+//! Bakes the network weights into the core: reads `weights/<case>.safetensors` for both cases
+//! (or the folder named by the environment variable `ZERODRIVE_WEIGHTS_DIR`), validates names,
+//! shapes and finiteness (a build error naming the tensor otherwise), quantises them with the
+//! core's own `src/network/quantize.rs`, and writes f32 and int8 `static`s into
+//! `$OUT_DIR/weights.rs`, which `src/network/baked.rs` includes. A changed weights file, or a
+//! changed `ZERODRIVE_WEIGHTS_DIR`, rebuilds the core.
+
+#[path = "src/network/quantize.rs"]
+#[allow(dead_code)]
+mod quantize;
+#[path = "weights_format.rs"]
+mod weights_format;
+
+use std::fmt::Write;
+use std::path::PathBuf;
+
+fn floats(xs: &[f32]) -> String {
+    let mut s = String::from("[");
+    for x in xs {
+        let _ = write!(s, "f32::from_bits({:#010x}),", x.to_bits());
+    }
+    s.push(']');
+    s
+}
+
+fn ints<T: std::fmt::Display>(xs: &[T]) -> String {
+    let mut s = String::from("[");
+    for x in xs {
+        let _ = write!(s, "{x},");
+    }
+    s.push(']');
+    s
+}
+
+fn rows<T: std::fmt::Display>(xs: &[T], cols: usize) -> String {
+    let mut s = String::from("[");
+    for row in xs.chunks(cols) {
+        s.push_str(&ints(row));
+        s.push(',');
+    }
+    s.push(']');
+    s
+}
+
+fn float_rows(xs: &[f32], cols: usize) -> String {
+    let mut s = String::from("[");
+    for row in xs.chunks(cols) {
+        s.push_str(&floats(row));
+        s.push(',');
+    }
+    s.push(']');
+    s
+}
+
+fn emit_case(out: &mut String, case: &str, file: &weights_format::WeightsFile) {
+    let upper = case.to_uppercase();
+    let _ = writeln!(
+        out,
+        "/// f32 weights of the {case} case, from `weights/{case}.safetensors`."
+    );
+    let _ = writeln!(
+        out,
+        "pub static {upper}_F32: NetworkWeights = NetworkWeights {{"
+    );
+    for ((name, _, inp), (w, b)) in weights_format::LAYERS.iter().zip(&file.layers) {
+        let _ = writeln!(
+            out,
+            "    {name}: Dense {{ weight: {}, bias: {} }},",
+            float_rows(w, *inp),
+            floats(b)
+        );
+    }
+    let _ = writeln!(out, "}};");
+    let ranges: Vec<String> = file.calibration.iter().map(|r| floats(r)).collect();
+    let _ = writeln!(out, "/// int8 calibration ranges of the {case} case.");
+    let _ = writeln!(
+        out,
+        "pub static {upper}_CALIBRATION: ActivationRanges = ActivationRanges {{ ranges: [{}] }};",
+        ranges.join(",")
+    );
+
+    // Quantise exactly as QuantizedNetwork::from_f32 does, with the same arithmetic.
+    let acts: Vec<quantize::ActivationQuant> = file
+        .calibration
+        .iter()
+        .map(|r| quantize::activation_params(r[0], r[1]))
+        .collect();
+    // (input activation, output activation or head) per layer, as in from_f32.
+    let wiring: [(usize, Option<usize>); 8] = [
+        (0, Some(1)),
+        (1, Some(2)),
+        (2, Some(3)),
+        (3, Some(4)),
+        (4, Some(5)),
+        (5, None),
+        (4, Some(6)),
+        (6, None),
+    ];
+    let _ = writeln!(out, "/// int8 network of the {case} case.");
+    let _ = writeln!(
+        out,
+        "pub static {upper}_I8: QuantizedNetwork = QuantizedNetwork {{"
+    );
+    for (((name, o, inp), (w, b)), (a_in, a_out)) in
+        weights_format::LAYERS.iter().zip(&file.layers).zip(wiring)
+    {
+        let (mut wq, mut bq, mut m, mut r, mut sc) = (
+            vec![0i8; o * inp],
+            vec![0i32; *o],
+            vec![0i32; *o],
+            vec![0i32; *o],
+            vec![0f32; *o],
+        );
+        quantize::quantize_layer(
+            w,
+            b,
+            acts[a_in].scale,
+            a_out.map(|k| acts[k]),
+            &mut wq,
+            &mut bq,
+            &mut m,
+            &mut r,
+            &mut sc,
+        );
+        let _ = writeln!(
+            out,
+            "    {name}: QDense {{ weight: {}, bias: {}, multiplier: {}, shift: {}, weight_scale: {} }},",
+            rows(&wq, *inp),
+            ints(&bq),
+            ints(&m),
+            ints(&r),
+            floats(&sc)
+        );
+    }
+    let act_src: Vec<String> = acts
+        .iter()
+        .map(|a| {
+            format!(
+                "ActivationQuant {{ scale: f32::from_bits({:#010x}), zero_point: {} }}",
+                a.scale.to_bits(),
+                a.zero_point
+            )
+        })
+        .collect();
+    let _ = writeln!(out, "    activations: [{}],", act_src.join(", "));
+    let _ = writeln!(out, "}};");
+}
+
+fn main() {
+    println!("cargo:rerun-if-env-changed=ZERODRIVE_WEIGHTS_DIR");
+    println!("cargo:rerun-if-changed=weights_format.rs");
+    println!("cargo:rerun-if-changed=src/network/quantize.rs");
+    let manifest =
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let dir = std::env::var_os("ZERODRIVE_WEIGHTS_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| manifest.join("../weights"));
+    println!("cargo:rerun-if-changed={}", dir.display());
+    println!("cargo:rerun-if-env-changed=ZERODRIVE_BOOTSTRAP_WEIGHTS");
+    let bootstrap = std::env::var_os("ZERODRIVE_BOOTSTRAP_WEIGHTS").is_some();
+    let mut out =
+        String::from("// Generated by core/build.rs from the weights files. Do not edit.\n");
+    for case in ["continuous", "exit"] {
+        let path = dir.join(format!("{case}.safetensors"));
+        println!("cargo:rerun-if-changed={}", path.display());
+        if bootstrap && !path.exists() {
+            // Only to build the host once so that `zerodrive init-weights` can write the first
+            // files; never used for a shipped build.
+            println!(
+                "cargo:warning=ZERODRIVE_BOOTSTRAP_WEIGHTS: {} missing, baking zero weights",
+                path.display()
+            );
+            let zero = weights_format::WeightsFile {
+                layers: weights_format::LAYERS
+                    .iter()
+                    .map(|(_, o, i)| (vec![0.0; o * i], vec![0.0; *o]))
+                    .collect(),
+                calibration: vec![[0.0, 1.0]; weights_format::CALIBRATION.len()],
+            };
+            emit_case(&mut out, case, &zero);
+            continue;
+        }
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| {
+            panic!("zerodrive-core: cannot read weights file {}: {e} (set ZERODRIVE_WEIGHTS_DIR or run `zerodrive init-weights`)", path.display())
+        });
+        let file = weights_format::parse(&bytes).unwrap_or_else(|e| {
+            panic!(
+                "zerodrive-core: invalid weights file {}: {e}",
+                path.display()
+            )
+        });
+        emit_case(&mut out, case, &file);
+    }
+    let target =
+        PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("weights.rs");
+    std::fs::write(&target, out)
+        .unwrap_or_else(|e| panic!("cannot write {}: {e}", target.display()));
+}

@@ -1,0 +1,163 @@
+//! Weights files: writing and reading `weights/<case>.safetensors` (layout in
+//! `core/weights_format.rs`, shared with `core/build.rs`), calibrating the int8 ranges on recorded
+//! states, and the manifest that says how each file was made.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use safetensors::tensor::{Dtype, TensorView};
+use serde::Serialize;
+use zerodrive_core::network::weights::{Dense, NetworkWeights};
+use zerodrive_core::network::{ActivationRanges, Features};
+use zerodrive_core::{Case, GenerativeModel};
+
+use crate::agents::{AgentInput, AgentKind};
+use crate::episode::initial_state;
+use crate::seeds::{self, Stream, episode_seed};
+
+#[path = "../../core/weights_format.rs"]
+mod weights_format;
+
+fn layers(w: &NetworkWeights) -> [(&'static str, Vec<f32>, Vec<f32>); 8] {
+    fn flat<const O: usize, const I: usize>(d: &Dense<O, I>) -> (Vec<f32>, Vec<f32>) {
+        (d.weight.as_flattened().to_vec(), d.bias.to_vec())
+    }
+    let l = [
+        flat(&w.slot1),
+        flat(&w.slot2),
+        flat(&w.dense1),
+        flat(&w.dense2),
+        flat(&w.policy1),
+        flat(&w.policy2),
+        flat(&w.value1),
+        flat(&w.value2),
+    ];
+    let names = NetworkWeights::LAYER_NAMES;
+    let mut it = l.into_iter();
+    core::array::from_fn(|k| {
+        let (a, b) = it.next().unwrap_or_default();
+        (names[k], a, b)
+    })
+}
+
+/// The bytes of a weights file.
+pub fn to_safetensors(w: &NetworkWeights, calib: &ActivationRanges) -> Result<Vec<u8>, String> {
+    let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
+    let bytes = |xs: &[f32]| xs.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+    for ((name, weight, bias), (_, out, inp)) in layers(w).iter().zip(weights_format::LAYERS) {
+        tensors.push((format!("{name}.weight"), vec![out, inp], bytes(weight)));
+        tensors.push((format!("{name}.bias"), vec![out], bytes(bias)));
+    }
+    for (point, r) in weights_format::CALIBRATION.iter().zip(calib.ranges) {
+        tensors.push((format!("calib.{point}"), vec![2], bytes(&r)));
+    }
+    let views: Vec<(String, TensorView<'_>)> = tensors
+        .iter()
+        .map(|(n, s, d)| TensorView::new(Dtype::F32, s.clone(), d).map(|v| (n.clone(), v)))
+        .collect::<Result<_, _>>()
+        .map_err(|e| e.to_string())?;
+    safetensors::serialize(views, &None::<HashMap<String, String>>).map_err(|e| e.to_string())
+}
+
+/// Parses a weights file (the same checks as the build).
+pub fn from_safetensors(bytes: &[u8]) -> Result<(NetworkWeights, ActivationRanges), String> {
+    let file = weights_format::parse(bytes)?;
+    let mut w = NetworkWeights::ZERO;
+    fn fill<const O: usize, const I: usize>(d: &mut Dense<O, I>, (wt, b): &(Vec<f32>, Vec<f32>)) {
+        d.weight.as_flattened_mut().copy_from_slice(wt);
+        d.bias.copy_from_slice(b);
+    }
+    let l = &file.layers;
+    fill(&mut w.slot1, &l[0]);
+    fill(&mut w.slot2, &l[1]);
+    fill(&mut w.dense1, &l[2]);
+    fill(&mut w.dense2, &l[3]);
+    fill(&mut w.policy1, &l[4]);
+    fill(&mut w.policy2, &l[5]);
+    fill(&mut w.value1, &l[6]);
+    fill(&mut w.value2, &l[7]);
+    let mut calib = ActivationRanges::EMPTY;
+    for (r, c) in calib.ranges.iter_mut().zip(&file.calibration) {
+        *r = *c;
+    }
+    Ok((w, calib))
+}
+
+/// Reads a weights file from disk.
+pub fn read(path: &Path) -> Result<(NetworkWeights, ActivationRanges), String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    from_safetensors(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The network's inputs along `episodes` IDM/MOBIL episodes of `case` from `seed`: the states
+/// the int8 ranges are calibrated on (and the recorded states of the int8-vs-f32 checks).
+pub fn recorded_features(case: Case, episodes: u64, seed: u64) -> Vec<Features> {
+    let model = GenerativeModel::paper(case);
+    let mut out = Vec::new();
+    for i in 0..episodes {
+        let es = episode_seed(seed, i);
+        let (mut scene, drivers) = initial_state(case, model.params(), es);
+        let mut traffic = seeds::rng(es, Stream::Traffic);
+        let mut agent = AgentKind::IdmMobil.build();
+        for _ in 0..model.params().episode_steps {
+            out.push(Features::of(&scene, model.params(), case));
+            let Ok(legal) = model.legal_actions(&scene, &drivers) else {
+                break;
+            };
+            let a = agent.act(&AgentInput {
+                scene: &scene,
+                drivers: &drivers,
+                model: &model,
+                legal,
+            });
+            match model.step(&mut scene, &drivers, a, &mut traffic) {
+                Ok(t) if !t.terminal => {}
+                _ => break,
+            }
+        }
+    }
+    out
+}
+
+/// Activation ranges of `w` over `features`.
+pub fn calibrate(w: &NetworkWeights, features: &[Features]) -> ActivationRanges {
+    let mut r = ActivationRanges::EMPTY;
+    for f in features {
+        w.forward_recording(f, Some(&mut r));
+    }
+    r
+}
+
+/// One entry of `weights/manifest.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ManifestEntry {
+    /// `continuous` or `exit`.
+    pub case: String,
+    /// File name inside the weights folder.
+    pub file: String,
+    /// `untrained` (deterministic initialisation) or `trained`.
+    pub status: String,
+    /// Training samples behind the weights (0 when untrained).
+    pub training_samples: u64,
+    /// Seed of the initialisation or training run.
+    pub seed: u64,
+    /// Episodes and seed of the calibration states.
+    pub calibration: String,
+    /// Git commit the generating code was at, when known.
+    pub source_commit: String,
+    /// The command that made the file.
+    pub command: String,
+    /// Evaluation summary, once there is one.
+    pub evaluation: Option<serde_json::Value>,
+}
+
+/// The current git commit, or "unknown".
+pub fn source_commit() -> String {
+    std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown".into())
+}

@@ -1,0 +1,116 @@
+//! Weights: build-time constants equal run-time quantisation, files round-trip, bad files are
+//! refused with the tensor named, and int8 tracks f32 on recorded states.
+
+use zerodrive_core::network::baked;
+use zerodrive_core::network::int8::QuantizedNetwork;
+use zerodrive_core::network::{ActivationRanges, NetworkWeights};
+use zerodrive_core::{Action, Case};
+use zerodrive_sim::weights_io::{from_safetensors, read, recorded_features, to_safetensors};
+
+#[test]
+fn baked_int8_equals_runtime_quantisation_and_files_round_trip() {
+    for case in [Case::Continuous, Case::Exit] {
+        let (w, calib) = (baked::f32_weights(case), baked::calibration(case));
+        assert_eq!(
+            &QuantizedNetwork::from_f32(w, calib),
+            baked::i8_network(case)
+        );
+        let path = format!(
+            "{}/../weights/{}.safetensors",
+            env!("CARGO_MANIFEST_DIR"),
+            case.name()
+        );
+        let (rw, rc) = read(std::path::Path::new(&path)).unwrap();
+        assert_eq!(&rw, w);
+        assert_eq!(&rc, calib);
+        let bytes = to_safetensors(&rw, &rc).unwrap();
+        assert_eq!(from_safetensors(&bytes).unwrap(), (rw, rc));
+    }
+}
+
+/// Rewrites one tensor of a valid file (name, shape, data) and returns the parser's complaint.
+fn corrupt(edit: impl Fn(&mut Vec<(String, Vec<usize>, Vec<u8>)>)) -> String {
+    use safetensors::tensor::{Dtype, TensorView};
+    let good = to_safetensors(
+        &NetworkWeights::initialised(1),
+        &ActivationRanges {
+            ranges: [[0.0, 1.0]; 7],
+        },
+    )
+    .unwrap();
+    let st = safetensors::SafeTensors::deserialize(&good).unwrap();
+    let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = st
+        .tensors()
+        .into_iter()
+        .map(|(n, t)| (n, t.shape().to_vec(), t.data().to_vec()))
+        .collect();
+    edit(&mut tensors);
+    let views: Vec<(String, TensorView<'_>)> = tensors
+        .iter()
+        .map(|(n, s, d)| {
+            (
+                n.clone(),
+                TensorView::new(Dtype::F32, s.clone(), d).unwrap(),
+            )
+        })
+        .collect();
+    let bytes = safetensors::serialize(views, &None).unwrap();
+    from_safetensors(&bytes).unwrap_err()
+}
+
+#[test]
+fn bad_weights_files_are_refused_naming_the_tensor() {
+    let e = corrupt(|t| {
+        let d = t.iter_mut().find(|x| x.0 == "dense1.weight").unwrap();
+        d.1 = vec![64, 38];
+        d.2.truncate(64 * 38 * 4);
+    });
+    assert!(e.contains("dense1.weight") && e.contains("shape"), "{e}");
+    let e = corrupt(|t| {
+        let d = t.iter_mut().find(|x| x.0 == "value2.bias").unwrap();
+        d.2 = f32::NAN.to_le_bytes().to_vec();
+    });
+    assert!(e.contains("value2.bias") && e.contains("non-finite"), "{e}");
+    let e = corrupt(|t| t.retain(|x| x.0 != "policy1.bias"));
+    assert!(e.contains("policy1.bias") && e.contains("missing"), "{e}");
+    let e = corrupt(|t| t.push(("policy3.weight".into(), vec![1], vec![0; 4])));
+    assert!(e.contains("policy3.weight"), "{e}");
+    let e = corrupt(|t| {
+        let d = t.iter_mut().find(|x| x.0 == "calib.dense2").unwrap();
+        d.2 = [2.0f32, 1.0].iter().flat_map(|x| x.to_le_bytes()).collect();
+    });
+    assert!(e.contains("calib.dense2"), "{e}");
+    assert!(from_safetensors(b"not a weights file at all").is_err());
+}
+
+/// int8 against f32 on 10,000+ recorded states, with the shipped weights (SPEC §5 thresholds).
+/// While the shipped weights are the `untrained` initialisation this checks the quantisation
+/// machinery, not a trained network; M5's trained weights make it the real check.
+#[test]
+fn int8_agrees_with_f32_on_recorded_states() {
+    for case in [Case::Continuous, Case::Exit] {
+        let episodes = if case == Case::Continuous { 55 } else { 180 };
+        let states = recorded_features(case, episodes, 8100);
+        assert!(states.len() >= 10_000, "{} states", states.len());
+        let (w, q) = (baked::f32_weights(case), baked::i8_network(case));
+        let (mut agree, mut close) = (0usize, 0usize);
+        for f in &states {
+            let (a, b) = (w.forward(f).evaluation(20.0), q.forward(f).evaluation(20.0));
+            let argmax = |p: &[f32; Action::COUNT]| {
+                (0..Action::COUNT)
+                    .max_by(|&i, &j| p[i].total_cmp(&p[j]))
+                    .unwrap()
+            };
+            agree += usize::from(argmax(&a.prior) == argmax(&b.prior));
+            close += usize::from((a.value - b.value).abs() <= 0.25);
+        }
+        let n = states.len() as f64;
+        eprintln!(
+            "{case:?}: argmax agreement {:.4}, |ΔV| ≤ 0.25 on {:.4} of {n} states",
+            agree as f64 / n,
+            close as f64 / n
+        );
+        assert!(agree as f64 >= 0.99 * n, "argmax agreement {agree}/{n}");
+        assert!(close as f64 >= 0.99 * n, "|ΔV| ≤ 0.25 on {close}/{n}");
+    }
+}
