@@ -11,6 +11,7 @@
 //! - [`sensor`]: what the ego observes of the true state.
 //! - [`render`]: SVG drawings of an episode.
 //! - [`weights_io`]: weights files, int8 calibration, the manifest.
+//! - `trainer` (feature `train`): the candle trainer (loss of Eq. (7), SGD with momentum).
 //! - [`scenario`]: the paper's two hand-built situations (double lane change, exit special).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -23,4 +24,6 @@ pub mod render;
 pub mod scenario;
 pub mod seeds;
 pub mod sensor;
+#[cfg(feature = "train")]
+pub mod trainer;
 pub mod weights_io;
