@@ -7,9 +7,10 @@ use std::path::Path;
 
 use safetensors::tensor::{Dtype, TensorView};
 use serde::Serialize;
+use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::network::weights::{Dense, NetworkWeights};
 use zerodrive_core::network::{ActivationRanges, Features};
-use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_core::{Action, Case, GenerativeModel};
 
 use crate::agents::{AgentInput, AgentKind};
 use crate::episode::initial_state;
@@ -89,9 +90,22 @@ pub fn read(path: &Path) -> Result<(NetworkWeights, ActivationRanges), String> {
     from_safetensors(&bytes).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// The network's inputs along `episodes` IDM/MOBIL episodes of `case` from `seed`: the states
-/// the int8 ranges are calibrated on (and the recorded states of the int8-vs-f32 checks).
-pub fn recorded_features(case: Case, episodes: u64, seed: u64) -> Vec<Features> {
+/// One recorded step: the state's features, the action IDM/MOBIL took, the reward it got.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecordedStep {
+    /// ξ of the state.
+    pub features: Features,
+    /// The action taken.
+    pub action: Action,
+    /// The reward of the step.
+    pub reward: f32,
+    /// The step ends its episode.
+    pub last: bool,
+}
+
+/// Every step of `episodes` IDM/MOBIL episodes of `case` from `seed`: the recorded states the
+/// int8 ranges are calibrated on and checked against.
+pub fn recorded_steps(case: Case, episodes: u64, seed: u64) -> Vec<RecordedStep> {
     let model = GenerativeModel::paper(case);
     let mut out = Vec::new();
     for i in 0..episodes {
@@ -99,24 +113,81 @@ pub fn recorded_features(case: Case, episodes: u64, seed: u64) -> Vec<Features> 
         let (mut scene, drivers) = initial_state(case, model.params(), es);
         let mut traffic = seeds::rng(es, Stream::Traffic);
         let mut agent = AgentKind::IdmMobil.build();
-        for _ in 0..model.params().episode_steps {
-            out.push(Features::of(&scene, model.params(), case));
+        for k in 0..model.params().episode_steps {
+            let features = Features::of(&scene, model.params(), case);
             let Ok(legal) = model.legal_actions(&scene, &drivers) else {
                 break;
             };
-            let a = agent.act(&AgentInput {
+            let action = agent.act(&AgentInput {
                 scene: &scene,
                 drivers: &drivers,
                 model: &model,
                 legal,
             });
-            match model.step(&mut scene, &drivers, a, &mut traffic) {
-                Ok(t) if !t.terminal => {}
-                _ => break,
+            let Ok(t) = model.step(&mut scene, &drivers, action, &mut traffic) else {
+                break;
+            };
+            let last = t.terminal || k + 1 == model.params().episode_steps;
+            out.push(RecordedStep {
+                features,
+                action,
+                reward: t.reward,
+                last,
+            });
+            if last {
+                break;
             }
         }
     }
     out
+}
+
+/// The features of [`recorded_steps`].
+pub fn recorded_features(case: Case, episodes: u64, seed: u64) -> Vec<Features> {
+    recorded_steps(case, episodes, seed)
+        .into_iter()
+        .map(|s| s.features)
+        .collect()
+}
+
+/// How closely an int8 network follows its f32 original (SPEC §5's check).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Int8Agreement {
+    /// States compared.
+    pub states: usize,
+    /// Fraction where the argmax of the policy agrees.
+    pub argmax: f64,
+    /// Fraction where |ΔV| ≤ 0.25 (of the 0–20 value range).
+    pub value_within_quarter: f64,
+}
+
+/// Compares `q` with `w` on `features` (`q_max` scales the value).
+pub fn int8_agreement(
+    w: &NetworkWeights,
+    q: &QuantizedNetwork,
+    features: &[Features],
+    q_max: f32,
+) -> Int8Agreement {
+    let argmax = |p: &[f32; Action::COUNT]| {
+        (0..Action::COUNT)
+            .max_by(|&i, &j| p[i].total_cmp(&p[j]))
+            .unwrap_or(0)
+    };
+    let (mut agree, mut close) = (0usize, 0usize);
+    for f in features {
+        let (a, b) = (
+            w.forward(f).evaluation(q_max),
+            q.forward(f).evaluation(q_max),
+        );
+        agree += usize::from(argmax(&a.prior) == argmax(&b.prior));
+        close += usize::from((a.value - b.value).abs() <= 0.25);
+    }
+    let n = features.len().max(1) as f64;
+    Int8Agreement {
+        states: features.len(),
+        argmax: agree as f64 / n,
+        value_within_quarter: close as f64 / n,
+    }
 }
 
 /// Activation ranges of `w` over `features`.

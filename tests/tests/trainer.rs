@@ -7,11 +7,8 @@ use zerodrive_core::network::features::EMPTY_SLOT;
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::network::{Features, NetworkWeights};
 use zerodrive_core::{Action, Case, GenerativeModel, Rng};
-use zerodrive_sim::agents::{AgentInput, AgentKind};
-use zerodrive_sim::episode::initial_state;
-use zerodrive_sim::seeds::{self, Stream, episode_seed};
 use zerodrive_sim::trainer::{Batch, Sample, TrainConfig, Trainer};
-use zerodrive_sim::weights_io::calibrate;
+use zerodrive_sim::weights_io::{calibrate, int8_agreement, recorded_steps};
 
 fn random_weights(seed: u64) -> NetworkWeights {
     // Glorot weights plus non-zero biases, so every term of the forward pass is exercised.
@@ -85,43 +82,32 @@ fn a_few_hundred_steps_reduce_the_loss_on_a_fixed_batch() {
     );
 }
 
-/// States, IDM/MOBIL actions and discounted returns of recorded episodes.
+/// Recorded IDM/MOBIL steps as samples: π leans on the action taken, z is the discounted return.
 fn recorded_samples(case: Case, episodes: u64, seed: u64) -> Vec<Sample> {
-    let model = GenerativeModel::paper(case);
-    let gamma = model.params().gamma;
-    let mut out = Vec::new();
-    for i in 0..episodes {
-        let es = episode_seed(seed, i);
-        let (mut scene, drivers) = initial_state(case, model.params(), es);
-        let mut traffic = seeds::rng(es, Stream::Traffic);
-        let mut agent = AgentKind::IdmMobil.build();
-        let mut steps = Vec::new();
-        for _ in 0..model.params().episode_steps {
-            let f = Features::of(&scene, model.params(), case);
-            let legal = model.legal_actions(&scene, &drivers).unwrap();
-            let a = agent.act(&AgentInput {
-                scene: &scene,
-                drivers: &drivers,
-                model: &model,
-                legal,
-            });
-            let t = model.step(&mut scene, &drivers, a, &mut traffic).unwrap();
-            steps.push((f, a, t.reward));
-            if t.terminal {
-                break;
-            }
-        }
-        let mut z = 0.0;
-        for (f, a, r) in steps.into_iter().rev() {
-            z = r + gamma * z;
-            let mut policy = [0.02; Action::COUNT];
-            policy[a.index()] = 0.92;
-            out.push(Sample {
-                features: f,
-                policy,
-                value: z,
-            });
-        }
+    let gamma = GenerativeModel::paper(case).params().gamma;
+    let steps = recorded_steps(case, episodes, seed);
+    let mut out = vec![
+        Sample {
+            features: steps[0].features,
+            policy: [0.2; 5],
+            value: 0.0
+        };
+        steps.len()
+    ];
+    let mut z = 0.0;
+    for (k, s) in steps.iter().enumerate().rev() {
+        z = if s.last {
+            s.reward
+        } else {
+            s.reward + gamma * z
+        };
+        let mut policy = [0.02; Action::COUNT];
+        policy[s.action.index()] = 0.92;
+        out[k] = Sample {
+            features: s.features,
+            policy,
+            value: z,
+        };
     }
     out
 }
@@ -143,28 +129,16 @@ fn int8_agrees_with_f32_after_a_short_training_run() {
     let w = t.weights().unwrap();
     let features: Vec<Features> = train.iter().map(|s| s.features).collect();
     let q = QuantizedNetwork::from_f32(&w, &calibrate(&w, &features));
-    let test = recorded_samples(case, 55, 8300);
+    let test: Vec<Features> = recorded_samples(case, 55, 8300)
+        .iter()
+        .map(|s| s.features)
+        .collect();
     assert!(test.len() >= 10_000);
-    let (mut agree, mut close) = (0usize, 0usize);
-    for s in &test {
-        let (a, b) = (
-            w.forward(&s.features).evaluation(20.0),
-            q.forward(&s.features).evaluation(20.0),
-        );
-        let argmax = |p: &[f32; Action::COUNT]| {
-            (0..Action::COUNT)
-                .max_by(|&i, &j| p[i].total_cmp(&p[j]))
-                .unwrap()
-        };
-        agree += usize::from(argmax(&a.prior) == argmax(&b.prior));
-        close += usize::from((a.value - b.value).abs() <= 0.25);
-    }
-    let n = test.len() as f64;
+    let r = int8_agreement(&w, &q, &test, 20.0);
     eprintln!(
-        "trained: argmax agreement {:.4}, |ΔV| ≤ 0.25 on {:.4} of {n}",
-        agree as f64 / n,
-        close as f64 / n
+        "trained: argmax agreement {:.4}, |ΔV| ≤ 0.25 on {:.4} of {}",
+        r.argmax, r.value_within_quarter, r.states
     );
-    assert!(agree as f64 >= 0.99 * n, "argmax agreement {agree}/{n}");
-    assert!(close as f64 >= 0.99 * n, "|ΔV| ≤ 0.25 on {close}/{n}");
+    assert!(r.argmax >= 0.99, "{r:?}");
+    assert!(r.value_within_quarter >= 0.99, "{r:?}");
 }

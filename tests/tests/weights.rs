@@ -1,11 +1,13 @@
 //! Weights: build-time constants equal run-time quantisation, files round-trip, bad files are
 //! refused with the tensor named, and int8 tracks f32 on recorded states.
 
+use zerodrive_core::Case;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::network::{ActivationRanges, NetworkWeights};
-use zerodrive_core::{Action, Case};
-use zerodrive_sim::weights_io::{from_safetensors, read, recorded_features, to_safetensors};
+use zerodrive_sim::weights_io::{
+    from_safetensors, int8_agreement, read, recorded_features, to_safetensors,
+};
 
 #[test]
 fn baked_int8_equals_runtime_quantisation_and_files_round_trip() {
@@ -93,24 +95,12 @@ fn int8_agrees_with_f32_on_recorded_states() {
         let states = recorded_features(case, episodes, 8100);
         assert!(states.len() >= 10_000, "{} states", states.len());
         let (w, q) = (baked::f32_weights(case), baked::i8_network(case));
-        let (mut agree, mut close) = (0usize, 0usize);
-        for f in &states {
-            let (a, b) = (w.forward(f).evaluation(20.0), q.forward(f).evaluation(20.0));
-            let argmax = |p: &[f32; Action::COUNT]| {
-                (0..Action::COUNT)
-                    .max_by(|&i, &j| p[i].total_cmp(&p[j]))
-                    .unwrap()
-            };
-            agree += usize::from(argmax(&a.prior) == argmax(&b.prior));
-            close += usize::from((a.value - b.value).abs() <= 0.25);
-        }
-        let n = states.len() as f64;
+        let r = int8_agreement(w, q, &states, 20.0);
         eprintln!(
-            "{case:?}: argmax agreement {:.4}, |ΔV| ≤ 0.25 on {:.4} of {n} states",
-            agree as f64 / n,
-            close as f64 / n
+            "{case:?}: argmax agreement {:.4}, |ΔV| ≤ 0.25 on {:.4} of {}",
+            r.argmax, r.value_within_quarter, r.states
         );
-        assert!(agree as f64 >= 0.99 * n, "argmax agreement {agree}/{n}");
-        assert!(close as f64 >= 0.99 * n, "|ΔV| ≤ 0.25 on {close}/{n}");
+        assert!(r.argmax >= 0.99, "{r:?}");
+        assert!(r.value_within_quarter >= 0.99, "{r:?}");
     }
 }
