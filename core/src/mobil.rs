@@ -219,6 +219,33 @@ mod tests {
     }
 
     #[test]
+    fn a_car_between_lanes_counts_in_the_target_lane() {
+        let p = Params::default();
+        // me in lane 1 behind a slow car; lane 2 is empty except for a car moving from lane 2 to
+        // lane 3 (half lane 5), 40 m ahead at 20 m/s: it is me's new leader in lane 2.
+        let me = VehicleState::in_lane(0.0, 20.0, 1);
+        let slow = VehicleState::in_lane(30.0, 15.0, 1);
+        let mover = VehicleState {
+            x: 40.0,
+            v: 20.0,
+            half_lane: 5,
+            lane_change: 1,
+        };
+        let (s, d) = setup(&[(me, N), (slow, N), (mover, N)]);
+        let left = evaluate(&s, &d, &p, 1, 1).unwrap();
+        // ã_e towards the mover: d = 35.2, Δv = 0, d* = 32: 1.4·(0.5904 − 0.826446) = −0.330464
+        // a_e = −7.615255 (slow leader, as above): incentive = 7.284791.
+        assert!(
+            (left.incentive - 7.284_791).abs() < 1e-3,
+            "{}",
+            left.incentive
+        );
+        // IDM of me towards the mover directly, by hand.
+        let a = idm_towards(&s, &d, 1, s.leader_in_lane(1, 2, None, &p));
+        assert!((a - -0.330_464).abs() < 1e-4, "{a}");
+    }
+
+    #[test]
     fn between_lanes_does_not_evaluate() {
         let p = Params::default();
         let me = VehicleState {
