@@ -13,9 +13,7 @@ use heapless::Vec;
 
 use crate::error::{Error, Quantity, check_range};
 use crate::params::Params;
-use crate::scene::{
-    AccState, MAX_ABS_POSITION, MAX_HALF_LANE, MAX_SPEED, N_MAX, Scene, VehicleState,
-};
+use crate::scene::{AccState, MAX_HALF_LANE, N_MAX, Scene, VehicleState};
 
 /// One tracked vehicle as the sensor reports it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,13 +33,6 @@ pub struct ObservedVehicle {
 impl ObservedVehicle {
     /// Checks the numbers and converts to the model's vehicle state.
     pub fn to_state(&self) -> Result<VehicleState, Error> {
-        check_range(
-            self.x,
-            -MAX_ABS_POSITION,
-            MAX_ABS_POSITION,
-            Quantity::Position,
-        )?;
-        check_range(self.vx, 0.0, MAX_SPEED, Quantity::Speed)?;
         check_range(self.y, 0.0, MAX_HALF_LANE as f32 * 0.5, Quantity::Lane)?;
         if !self.vy.is_finite() {
             return Err(Error::NonFinite(Quantity::LaneChangeDirection));
@@ -51,21 +42,25 @@ impl ObservedVehicle {
             return Err(Error::OutOfRange(Quantity::Lane));
         }
         let half_lane = half as u8;
-        let lane_change = if half_lane % 2 == 0 {
+        let between = half_lane % 2 == 1;
+        if between && self.vy == 0.0 {
+            return Err(Error::OutOfRange(Quantity::LaneChangeDirection));
+        }
+        let lane_change = if !between {
             0
         } else if self.vy > 0.0 {
             1
-        } else if self.vy < 0.0 {
-            -1
         } else {
-            return Err(Error::OutOfRange(Quantity::LaneChangeDirection));
+            -1
         };
-        Ok(VehicleState {
+        let state = VehicleState {
             x: self.x,
             v: self.vx,
             half_lane,
             lane_change,
-        })
+        };
+        state.validate()?;
+        Ok(state)
     }
 
     /// The report a perfect sensor gives of `state` under track `id`.

@@ -232,3 +232,19 @@ pub fn source_commit() -> String {
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
         .unwrap_or_else(|| "unknown".into())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The file layout (shared with build.rs, which cannot see the core) and the core's own
+    /// layer and calibration lists must not drift apart.
+    #[test]
+    fn file_layout_matches_the_core() {
+        for (k, (name, out, inp)) in weights_format::LAYERS.iter().enumerate() {
+            assert_eq!(*name, NetworkWeights::LAYER_NAMES[k]);
+            assert_eq!((*out, *inp), NetworkWeights::LAYER_SHAPES[k]);
+        }
+        assert_eq!(weights_format::CALIBRATION, ActivationRanges::NAMES);
+    }
+}
