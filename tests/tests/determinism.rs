@@ -53,40 +53,22 @@ fn different_seeds_different_episodes() {
 #[test]
 fn evaluation_is_bit_identical_across_runs() {
     let model = GenerativeModel::paper(Case::Exit);
-    let a = evaluate(
-        &model,
-        "exit-idm",
-        || AgentKind::ExitIdm.build(),
-        40,
-        9,
-        false,
-    )
-    .unwrap();
-    let b = evaluate(
-        &model,
-        "exit-idm",
-        || AgentKind::ExitIdm.build(),
-        40,
-        9,
-        false,
-    )
-    .unwrap();
-    assert_eq!(serde_json_like(&a), serde_json_like(&b));
+    let run = |seed| {
+        evaluate(
+            &model,
+            "exit-idm",
+            || AgentKind::ExitIdm.build(),
+            40,
+            seed,
+            false,
+        )
+        .unwrap()
+    };
+    let (a, b) = (run(9), run(9));
+    // Debug formatting prints every f64 exactly, so equal text means equal bits.
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
     assert_eq!(a.mean_speed.to_bits(), b.mean_speed.to_bits());
-    let c = evaluate(
-        &model,
-        "exit-idm",
-        || AgentKind::ExitIdm.build(),
-        40,
-        10,
-        false,
-    )
-    .unwrap();
-    assert_ne!(a.mean_speed.to_bits(), c.mean_speed.to_bits());
-}
-
-fn serde_json_like(s: &zerodrive_sim::eval::Summary) -> String {
-    format!("{s:?}")
+    assert_ne!(a.mean_speed.to_bits(), run(10).mean_speed.to_bits());
 }
 
 #[test]
