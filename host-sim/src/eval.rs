@@ -5,7 +5,7 @@
 
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use zerodrive_core::action::Action;
 use zerodrive_core::{Case, GenerativeModel};
 
@@ -14,7 +14,7 @@ use crate::episode::{AgentError, EpisodeResult, run_episode};
 use crate::seeds::episode_seed;
 
 /// Fractions of steps per action, in the paper's table order.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ActionDistribution {
     /// a1 keep.
     pub idle: f64,
@@ -29,7 +29,7 @@ pub struct ActionDistribution {
 }
 
 /// The summary of an evaluation; `--json` prints exactly this.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// `continuous` or `exit`.
     pub case: String,

@@ -12,6 +12,7 @@
 //! - [`render`]: SVG drawings of an episode.
 //! - [`weights_io`]: weights files, int8 calibration, the manifest.
 //! - `trainer` (feature `train`): the candle trainer (loss of Eq. (7), SGD with momentum).
+//! - `training` (feature `train`): Algorithm 2 — self-play, replay memory, checkpoints, resume.
 //! - [`scenario`]: the paper's two hand-built situations (double lane change, exit special).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -26,4 +27,6 @@ pub mod seeds;
 pub mod sensor;
 #[cfg(feature = "train")]
 pub mod trainer;
+#[cfg(feature = "train")]
+pub mod training;
 pub mod weights_io;

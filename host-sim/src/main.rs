@@ -41,6 +41,20 @@ impl From<CaseArg> for Case {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Train the network by self-play (Algorithm 2); resumable, with checkpoints and CSV logs.
+    #[cfg(feature = "train")]
+    Train(TrainArgs),
+    /// Copy a finished run's network into the weights folder and record its provenance in the
+    /// manifest (the next build bakes it into the core).
+    #[cfg(feature = "train")]
+    Export {
+        /// The run folder (`zerodrive train --out`).
+        #[arg(long)]
+        run: PathBuf,
+        /// The weights folder.
+        #[arg(long, default_value = "weights")]
+        weights: PathBuf,
+    },
     /// Write deterministically initialised (untrained) weights for both cases, with int8
     /// calibration on recorded IDM/MOBIL states, and their manifest.
     InitWeights {
@@ -151,6 +165,98 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// Options of `zerodrive train` (defaults: the paper's, SPEC §5–6).
+#[cfg(feature = "train")]
+#[derive(clap::Args)]
+struct TrainArgs {
+    /// Test case.
+    #[arg(long, value_enum)]
+    case: CaseArg,
+    /// Run folder: checkpoint, CSV logs, the exported network.
+    #[arg(long)]
+    out: PathBuf,
+    /// Stop after this many training samples.
+    #[arg(long, default_value_t = 120_000)]
+    samples: u64,
+    /// Self-play and evaluation threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    workers: Option<usize>,
+    /// Run seed (initial weights, training episodes, mini-batches).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Continue the run in --out from its checkpoint (the same options; --samples may grow).
+    #[arg(long)]
+    resume: bool,
+    /// Search iterations per self-play decision, the paper's n.
+    #[arg(long, default_value_t = DEFAULT_ITERATIONS)]
+    iterations: u32,
+    /// Episodes played with one network version (in parallel).
+    #[arg(long, default_value_t = 8)]
+    episodes_per_round: usize,
+    /// Replay memory size.
+    #[arg(long, default_value_t = 100_000)]
+    replay: usize,
+    /// Samples in memory before learning starts.
+    #[arg(long, default_value_t = 20_000)]
+    start_training: usize,
+    /// Evaluate every this many samples.
+    #[arg(long, default_value_t = 20_000)]
+    eval_every: u64,
+    /// Evaluation episodes (the fixed evaluation set of --eval-seed).
+    #[arg(long, default_value_t = 100)]
+    eval_episodes: usize,
+    /// Search iterations per evaluation decision.
+    #[arg(long, default_value_t = DEFAULT_ITERATIONS)]
+    eval_iterations: u32,
+    /// Belief modes of the evaluations.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [BeliefMode::Omniscient, BeliefMode::Pf])]
+    eval_beliefs: Vec<BeliefMode>,
+    /// Checkpoint every this many samples (and at every evaluation).
+    #[arg(long, default_value_t = 5_000)]
+    checkpoint_every: u64,
+}
+
+#[cfg(feature = "train")]
+fn train(a: TrainArgs) -> Result<(), String> {
+    use zerodrive_sim::training::{self, TrainOptions};
+    let case: Case = a.case.into();
+    let opts = TrainOptions {
+        samples: a.samples,
+        seed: a.seed,
+        iterations: a.iterations,
+        episodes_per_round: a.episodes_per_round,
+        replay_capacity: a.replay,
+        start_training: a.start_training,
+        eval_every: a.eval_every,
+        eval_episodes: a.eval_episodes,
+        eval_iterations: a.eval_iterations,
+        eval_beliefs: a
+            .eval_beliefs
+            .iter()
+            .map(|b| b.name().to_string())
+            .collect(),
+        checkpoint_every: a.checkpoint_every,
+        ..TrainOptions::paper(case)
+    };
+    let workers = a
+        .workers
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let out = training::run(&opts, &a.out, workers, a.resume, true)?;
+    let s = &out.state;
+    eprintln!(
+        "{} samples, {} episodes, {} mini-batches, {:.0} s; wrote {}/{{network.safetensors,summary.json,progress.csv,evaluations.csv}}",
+        s.samples,
+        s.episodes,
+        s.minibatches,
+        s.wall_s,
+        a.out.display()
+    );
+    for e in &s.last_evaluation {
+        print!("{}", e.table());
+    }
+    Ok(())
 }
 
 fn run_scenario(
@@ -300,6 +406,12 @@ fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<()
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        #[cfg(feature = "train")]
+        Command::Train(a) => train(a),
+        #[cfg(feature = "train")]
+        Command::Export { run, weights } => {
+            zerodrive_sim::training::export_to_weights(&run, &weights)
+        }
         Command::InitWeights {
             out,
             seed,

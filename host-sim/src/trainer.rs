@@ -117,14 +117,28 @@ fn to_vars<const O: usize, const I: usize>(d: &Dense<O, I>) -> candle_core::Resu
     Ok((Var::from_tensor(&w)?, Var::from_tensor(&b)?))
 }
 
-fn from_vars<const O: usize, const I: usize>(
-    (w, b): &(Var, Var),
+fn from_tensors<const O: usize, const I: usize>(
+    (w, b): (&Tensor, &Tensor),
     d: &mut Dense<O, I>,
 ) -> candle_core::Result<()> {
-    let wv: Vec<f32> = w.as_tensor().flatten_all()?.to_vec1()?;
+    let wv: Vec<f32> = w.flatten_all()?.to_vec1()?;
     d.weight.as_flattened_mut().copy_from_slice(&wv);
-    d.bias.copy_from_slice(&b.as_tensor().to_vec1::<f32>()?);
+    d.bias.copy_from_slice(&b.to_vec1::<f32>()?);
     Ok(())
+}
+
+/// Eight (weight, bias) pairs in the core's layer order → the core's layout.
+fn to_weights(p: &[(&Tensor, &Tensor)]) -> candle_core::Result<NetworkWeights> {
+    let mut w = NetworkWeights::ZERO;
+    from_tensors(p[0], &mut w.slot1)?;
+    from_tensors(p[1], &mut w.slot2)?;
+    from_tensors(p[2], &mut w.dense1)?;
+    from_tensors(p[3], &mut w.dense2)?;
+    from_tensors(p[4], &mut w.policy1)?;
+    from_tensors(p[5], &mut w.policy2)?;
+    from_tensors(p[6], &mut w.value1)?;
+    from_tensors(p[7], &mut w.value2)?;
+    Ok(w)
 }
 
 fn dense(x: &Tensor, (w, b): &(Var, Var), relu: bool) -> candle_core::Result<Tensor> {
@@ -226,17 +240,34 @@ impl Trainer {
 
     /// The current weights, in the core's layout.
     pub fn weights(&self) -> candle_core::Result<NetworkWeights> {
-        let mut w = NetworkWeights::ZERO;
-        let p = &self.params;
-        from_vars(&p[0], &mut w.slot1)?;
-        from_vars(&p[1], &mut w.slot2)?;
-        from_vars(&p[2], &mut w.dense1)?;
-        from_vars(&p[3], &mut w.dense2)?;
-        from_vars(&p[4], &mut w.policy1)?;
-        from_vars(&p[5], &mut w.policy2)?;
-        from_vars(&p[6], &mut w.value1)?;
-        from_vars(&p[7], &mut w.value2)?;
-        Ok(w)
+        let p: Vec<(&Tensor, &Tensor)> = self
+            .params
+            .iter()
+            .map(|(w, b)| (w.as_tensor(), b.as_tensor()))
+            .collect();
+        to_weights(&p)
+    }
+
+    /// The optimiser's momentum `u`, shaped like the weights (checkpoints store it).
+    pub fn velocity(&self) -> candle_core::Result<NetworkWeights> {
+        let u: Vec<(&Tensor, &Tensor)> = self.velocity.iter().map(|(w, b)| (w, b)).collect();
+        to_weights(&u)
+    }
+
+    /// A trainer resumed from a checkpoint's weights and momentum.
+    pub fn restore(
+        weights: &NetworkWeights,
+        velocity: &NetworkWeights,
+        config: TrainConfig,
+    ) -> candle_core::Result<Self> {
+        let mut t = Self::new(weights, config)?;
+        let u = Self::new(velocity, config)?;
+        t.velocity = u
+            .params
+            .iter()
+            .map(|(w, b)| (w.as_tensor().clone(), b.as_tensor().clone()))
+            .collect();
+        Ok(t)
     }
 }
 

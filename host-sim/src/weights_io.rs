@@ -41,6 +41,37 @@ fn layers(w: &NetworkWeights) -> [(&'static str, Vec<f32>, Vec<f32>); 8] {
     })
 }
 
+/// Every weight and bias in the file's order, as one flat vector (checkpoints store this).
+pub fn flatten(w: &NetworkWeights) -> Vec<f32> {
+    layers(w)
+        .into_iter()
+        .flat_map(|(_, weight, bias)| weight.into_iter().chain(bias))
+        .collect()
+}
+
+/// The inverse of [`flatten`]; `None` if `xs` has the wrong length.
+pub fn unflatten(xs: &[f32]) -> Option<NetworkWeights> {
+    if xs.len() != flatten(&NetworkWeights::ZERO).len() {
+        return None;
+    }
+    let mut w = NetworkWeights::ZERO;
+    let mut at = 0;
+    let mut take = |dst: &mut [f32]| {
+        dst.copy_from_slice(&xs[at..at + dst.len()]);
+        at += dst.len();
+    };
+    macro_rules! fill {
+        ($($layer:ident),*) => {$(
+            take(w.$layer.weight.as_flattened_mut());
+            take(&mut w.$layer.bias);
+        )*};
+    }
+    fill!(
+        slot1, slot2, dense1, dense2, policy1, policy2, value1, value2
+    );
+    Some(w)
+}
+
 /// The bytes of a weights file.
 pub fn to_safetensors(w: &NetworkWeights, calib: &ActivationRanges) -> Result<Vec<u8>, String> {
     let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();

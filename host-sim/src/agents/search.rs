@@ -19,7 +19,7 @@
 use zerodrive_core::action::Action;
 use zerodrive_core::belief::PaperFilter;
 use zerodrive_core::network::int8::{NetworkI8, QuantizedNetwork};
-use zerodrive_core::network::{NetworkF32, NetworkWeights};
+use zerodrive_core::network::{Features, NetworkF32, NetworkWeights};
 use zerodrive_core::observation::Observation;
 use zerodrive_core::rng::splitmix64;
 use zerodrive_core::scene::{Drivers, Scene};
@@ -84,12 +84,24 @@ pub enum Net {
     I8(Box<QuantizedNetwork>),
 }
 
+/// What the search saw and concluded at one decision: the root's features and `π` (training
+/// targets are made of these).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RootRecord {
+    /// ξ of the state the search started from.
+    pub features: Features,
+    /// The root policy `π(a) ∝ N(s_0, a)^(1/τ)`; one-hot on the fallback action if the search
+    /// refused the state.
+    pub policy: [f32; Action::COUNT],
+}
+
 /// An agent that decides by tree search.
 pub struct SearchAgent {
     planner: Planner<Box<[Node<Scene>]>, BoxedFilter>,
     net: Net,
     iterations: u32,
     mode: BeliefMode,
+    records: Option<Vec<RootRecord>>,
 }
 
 impl SearchAgent {
@@ -108,10 +120,25 @@ impl SearchAgent {
             net,
             iterations,
             mode,
+            records: None,
         }
     }
 
-    fn decide(&mut self, input: &AgentInput<'_>) -> Result<Action, Error> {
+    /// From now on, keep a [`RootRecord`] of every decision (self-play uses this).
+    pub fn record_roots(mut self) -> Self {
+        self.records = Some(Vec::new());
+        self
+    }
+
+    /// The records kept since the last call (empty unless [`SearchAgent::record_roots`]).
+    pub fn take_records(&mut self) -> Vec<RootRecord> {
+        self.records
+            .as_mut()
+            .map(std::mem::take)
+            .unwrap_or_default()
+    }
+
+    fn decide(&mut self, input: &AgentInput<'_>) -> Result<(Action, RootRecord), Error> {
         let (params, case) = (input.model.params(), input.model.case());
         let (planner, mode, n) = (&mut self.planner, self.mode, self.iterations);
         match &self.net {
@@ -147,24 +174,35 @@ impl SearchAgent {
         iterations: u32,
         input: &AgentInput<'_>,
         ev: &mut E,
-    ) -> Result<Action, Error> {
+    ) -> Result<(Action, RootRecord), Error> {
         let (model, budget) = (input.model, Budget::iterations(iterations));
-        let decision = match mode {
-            BeliefMode::TrueState => {
-                planner.decide(model, input.drivers, input.scene, ev, budget, &NoClock)?
-            }
+        let (params, case) = (model.params(), model.case());
+        let (decision, root) = match mode {
+            BeliefMode::TrueState => (
+                planner.decide(model, input.drivers, input.scene, ev, budget, &NoClock)?,
+                Features::of(input.scene, params, case),
+            ),
             BeliefMode::Omniscient => {
-                let obs = sensor::observe(input.scene, model.params());
-                let scene = obs.to_scene(model.params())?;
+                let obs = sensor::observe(input.scene, params);
+                let scene = obs.to_scene(params)?;
                 let drivers = sensor::true_drivers(&obs, input.drivers);
-                planner.decide(model, &drivers, &scene, ev, budget, &NoClock)?
+                let d = planner.decide(model, &drivers, &scene, ev, budget, &NoClock)?;
+                (d, Features::of(&scene, params, case))
             }
             BeliefMode::Pf => {
-                planner.observe(&sensor::observe(input.scene, model.params()), model)?;
-                planner.decide_from_belief(model, ev, budget, &NoClock)?
+                planner.observe(&sensor::observe(input.scene, params), model)?;
+                let d = planner.decide_from_belief(model, ev, budget, &NoClock)?;
+                let scene = planner.belief().scene().unwrap_or(input.scene);
+                (d, Features::of(scene, params, case))
             }
         };
-        Ok(decision.action)
+        Ok((
+            decision.action,
+            RootRecord {
+                features: root,
+                policy: decision.policy,
+            },
+        ))
     }
 }
 
@@ -175,18 +213,27 @@ impl Agent for SearchAgent {
     }
 
     fn act(&mut self, input: &AgentInput<'_>) -> Action {
-        match self.decide(input) {
-            Ok(a) if input.legal.contains(a) => a,
+        let (action, record) = match self.decide(input) {
+            Ok((a, record)) if input.legal.contains(a) => (a, record),
             // The runner validated the state; should the planner still refuse, or pick an
             // action pruned in the true state (the belief's drivers differ), keep the ACC or
             // continue the lane change.
             _ => {
-                if input.legal.contains(Action::Keep) {
+                let a = if input.legal.contains(Action::Keep) {
                     Action::Keep
                 } else {
                     input.legal.iter().next().unwrap_or(Action::Keep)
-                }
+                };
+                let mut policy = [0.0; Action::COUNT];
+                policy[a.index()] = 1.0;
+                let (params, case) = (input.model.params(), input.model.case());
+                let features = Features::of(input.scene, params, case);
+                (a, RootRecord { features, policy })
             }
+        };
+        if let Some(r) = self.records.as_mut() {
+            r.push(record);
         }
+        action
     }
 }
