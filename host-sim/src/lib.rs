@@ -7,20 +7,25 @@
 //! - [`episode`]: initial states of SPEC §3 and the episode runner.
 //! - [`agents`]: the [`agents::Agent`] trait and the agents (`idm`, `idm-mobil`, `exit-idm`).
 //! - [`belief_run`]: the particle filter along an episode, and its estimation error.
+//! - [`demo`]: `zerodrive demo`, the deployed configuration against IDM/MOBIL in a minute.
 //! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
 //! - [`sensor`]: what the ego observes of the true state.
 //! - [`render`]: SVG drawings of an episode.
 //! - [`weights_io`]: weights files, int8 calibration, the manifest.
 //! - `trainer` (feature `train`): the candle trainer (loss of Eq. (7), SGD with momentum).
 //! - `training` (feature `train`): Algorithm 2 — self-play, replay memory, checkpoints, resume.
+//! - `figures` (features `figures` + `train`): the paper's charts from a run and `results/`.
 //! - [`scenario`]: the paper's two hand-built situations (double lane change, exit special).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod agents;
 pub mod belief_run;
+pub mod demo;
 pub mod episode;
 pub mod eval;
+#[cfg(all(feature = "figures", feature = "train"))]
+pub mod figures;
 pub mod render;
 pub mod scenario;
 pub mod seeds;

@@ -41,9 +41,39 @@ impl From<CaseArg> for Case {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job: MCTS/NN on the shipped int8 weights with the particle filter against
+    /// IDM/MOBIL on a few exit-case episodes and the exit-special scenario, plus one SVG.
+    Demo {
+        /// Exit-case evaluation episodes (the first of seed 1).
+        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+        episodes: u64,
+        /// Runs of exit-special.
+        #[arg(long, default_value_t = 4)]
+        scenario_runs: u64,
+        /// Search iterations per decision.
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        iterations: u32,
+        /// Where to draw episode 0.
+        #[arg(long, default_value = "demo-exit.svg")]
+        out: PathBuf,
+    },
     /// Train the network by self-play (Algorithm 2); resumable, with checkpoints and CSV logs.
     #[cfg(feature = "train")]
     Train(TrainArgs),
+    /// Draw the paper's figures (SVG, and PNG when a font is found) from training runs and the
+    /// evaluation results.
+    #[cfg(all(feature = "figures", feature = "train"))]
+    Figures {
+        /// Run folders of `zerodrive train` (one per case).
+        #[arg(long, required = true)]
+        run: Vec<PathBuf>,
+        /// The folder of evaluation results (baselines/, sweep/, mcts-*.json).
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "docs/figures")]
+        out: PathBuf,
+    },
     /// Copy a finished run's network into the weights folder and record its provenance in the
     /// manifest (the next build bakes it into the core).
     #[cfg(feature = "train")]
@@ -406,8 +436,30 @@ fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<()
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Demo {
+            episodes,
+            scenario_runs,
+            iterations,
+            out,
+        } => {
+            let opts = zerodrive_sim::demo::DemoOptions {
+                episodes: episodes as usize,
+                scenario_runs,
+                iterations,
+            };
+            print!("{}", zerodrive_sim::demo::run(&opts, &out)?);
+            eprintln!("wrote {}", out.display());
+            Ok(())
+        }
         #[cfg(feature = "train")]
         Command::Train(a) => train(a),
+        #[cfg(all(feature = "figures", feature = "train"))]
+        Command::Figures { run, results, out } => {
+            for f in zerodrive_sim::figures::make_figures(&run, &results, &out)? {
+                eprintln!("wrote {}", f.display());
+            }
+            Ok(())
+        }
         #[cfg(feature = "train")]
         Command::Export { run, weights } => {
             zerodrive_sim::training::export_to_weights(&run, &weights)
