@@ -19,6 +19,13 @@
 //!    standard deviation is added to 10 % of the particles (every tenth, from a random offset),
 //!    clipped to the timid–aggressive range, against particle deprivation.
 //!
+//! **Storage.** A particle is kept as eight `u16`s, each parameter a fixed-point fraction of its
+//! timid–aggressive range (resolution 1/65 535 of the range, e.g. 0.17 mm/s of `v_set`). Every
+//! particle lies in that range anyway (the prior samples inside it, roughening clips to it), so
+//! this loses nothing but sub-resolution digits, and it halves the filter: 20 × 500 particles
+//! take 160 kB instead of 320 kB, which is what keeps the whole paper-sized planner within
+//! 1 MiB (`zerodrive footprint`). Arithmetic is done in f32 after decoding.
+//!
 //! A vehicle seen for the first time gets a free slot seeded from the prior; a track whose id is
 //! no longer observed frees its slot. A rejected observation leaves the belief as it was.
 
@@ -33,6 +40,29 @@ use crate::rng::Rng;
 use crate::scene::{Drivers, N_MAX, Scene};
 
 const D: usize = DriverParams::COUNT;
+
+/// A particle: the eight driver parameters as fixed-point fractions of their ranges.
+type Particle = [u16; D];
+
+/// Full scale of the fixed-point fractions.
+const FULL_SCALE: f32 = u16::MAX as f32;
+
+/// Parameters → fixed point, clipped to the timid–aggressive range, rounded to nearest.
+fn encode(x: [f32; D]) -> Particle {
+    let (lo, hi) = bounds();
+    core::array::from_fn(|d| {
+        let span = hi[d] - lo[d];
+        let t = if span > 0.0 { (x[d] - lo[d]) / span } else { 0.0 };
+        // NaN clamps to 0 through the `max`, so every input encodes to a valid particle.
+        (t.max(0.0).min(1.0) * FULL_SCALE + 0.5) as u16
+    })
+}
+
+/// Fixed point → parameters.
+fn decode(q: &Particle) -> [f32; D] {
+    let (lo, hi) = bounds();
+    core::array::from_fn(|d| lo[d] + q[d] as f32 * ((hi[d] - lo[d]) / FULL_SCALE))
+}
 
 /// Penalty factor on a particle whose predicted lane differs from the observed one, `γ_lane`.
 pub const GAMMA_LANE: f32 = 0.2;
@@ -50,7 +80,7 @@ pub struct Track<const M: usize> {
     id: u32,
     active: bool,
     observations: u32,
-    particles: [[f32; D]; M],
+    particles: [Particle; M],
     log_weights: [f32; M],
 }
 
@@ -59,7 +89,7 @@ impl<const M: usize> Track<M> {
         id: 0,
         active: false,
         observations: 0,
-        particles: [[0.0; D]; M],
+        particles: [[0; D]; M],
         log_weights: [0.0; M],
     };
 
@@ -81,12 +111,14 @@ impl<const M: usize> Track<M> {
                 best = k;
             }
         }
-        DriverParams::from_array(self.particles.get(best).copied().unwrap_or([0.0; D]))
+        DriverParams::from_array(self.particles.get(best).map_or([0.0; D], decode))
     }
 
-    /// The particles.
-    pub fn particles(&self) -> &[[f32; D]; M] {
-        &self.particles
+    /// Particle `k`'s driver parameters (`None` past the end).
+    pub fn particle(&self, k: usize) -> Option<DriverParams> {
+        self.particles
+            .get(k)
+            .map(|q| DriverParams::from_array(decode(q)))
     }
 
     /// The normalised weights, written into `out`.
@@ -113,7 +145,7 @@ fn normalised_weights<const M: usize>(log_w: &[f32; M], out: &mut [f32; M]) {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParticleFilter<const M: usize> {
     tracks: [Track<M>; N_MAX],
-    scratch: [[f32; D]; M],
+    scratch: [Particle; M],
     previous: Option<(Observation, Scene)>,
     rng: Option<Rng>,
     seed: u64,
@@ -135,7 +167,7 @@ impl<const M: usize> ParticleFilter<M> {
     pub const fn new() -> Self {
         Self {
             tracks: [const { Track::EMPTY }; N_MAX],
-            scratch: [[0.0; D]; M],
+            scratch: [[0; D]; M],
             previous: None,
             rng: None,
             seed: 0,
@@ -256,7 +288,7 @@ impl<const M: usize> ParticleFilter<M> {
             t.active = true;
             t.observations = 0;
             for p in t.particles.iter_mut() {
-                *p = sampler.sample(rng).to_array();
+                *p = encode(sampler.sample(rng).to_array());
             }
             t.log_weights = [0.0; M];
         }
@@ -304,7 +336,7 @@ impl<const M: usize> ParticleFilter<M> {
         let ln_gamma_lane = libm::logf(GAMMA_LANE);
         let mut max_log = f32::NEG_INFINITY;
         for k in 0..M {
-            let driver = DriverParams::from_array(track.particles[k]);
+            let driver = DriverParams::from_array(decode(&track.particles[k]));
             if let Some(d) = drivers.others.get_mut(i - 1) {
                 *d = driver;
             }
@@ -349,12 +381,12 @@ impl<const M: usize> ParticleFilter<M> {
         let (lo, hi) = bounds();
         let mut mean = [0.0f32; D];
         let mut var = [0.0f32; D];
-        for part in track.particles.iter() {
+        for part in track.particles.iter().map(decode) {
             for d in 0..D {
                 mean[d] += part[d] / M as f32;
             }
         }
-        for part in track.particles.iter() {
+        for part in track.particles.iter().map(decode) {
             for d in 0..D {
                 let x = part[d] - mean[d];
                 var[d] += x * x / (M.max(2) - 1) as f32;
@@ -363,11 +395,12 @@ impl<const M: usize> ParticleFilter<M> {
         let offset = rng.below(ROUGHEN_EVERY as u32) as usize;
         let mut k = offset;
         while k < M {
+            let mut part = decode(&track.particles[k]);
             for d in 0..D {
                 let sd = ROUGHEN_SCALE * libm::sqrtf(var[d]);
-                let x = track.particles[k][d] + sd * rng.normal();
-                track.particles[k][d] = x.clamp(lo[d], hi[d]);
+                part[d] = (part[d] + sd * rng.normal()).clamp(lo[d], hi[d]);
             }
+            track.particles[k] = encode(part);
             k += ROUGHEN_EVERY;
         }
     }
@@ -383,4 +416,31 @@ fn bounds() -> ([f32; D], [f32; D]) {
         core::array::from_fn(|d| t[d].min(a[d])),
         core::array::from_fn(|d| t[d].max(a[d])),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_point_particles_round_trip_within_resolution() {
+        let (lo, hi) = bounds();
+        for x in [
+            DriverParams::TIMID.to_array(),
+            DriverParams::AGGRESSIVE.to_array(),
+            DriverParams::NORMAL.to_array(),
+        ] {
+            let back = decode(&encode(x));
+            for d in 0..D {
+                let resolution = (hi[d] - lo[d]) / FULL_SCALE;
+                assert!((back[d] - x[d]).abs() <= resolution, "{d}: {} vs {}", back[d], x[d]);
+            }
+        }
+        // Out of range and NaN land on the range's ends, never outside.
+        let q = encode([f32::NAN, 1e9, -1e9, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let back = decode(&q);
+        assert_eq!(back[0], lo[0]);
+        assert_eq!(back[1], hi[1]);
+        assert_eq!(back[2], lo[2]);
+    }
 }

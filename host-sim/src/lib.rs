@@ -11,6 +11,7 @@
 //! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
 //! - [`sensor`]: what the ego observes of the true state.
 //! - [`render`]: SVG drawings of an episode.
+//! - [`worst_case`]: recorded and constructed worst-case scenes for timing and work bounds.
 //! - [`weights_io`]: weights files, int8 calibration, the manifest.
 //! - `trainer` (feature `train`): the candle trainer (loss of Eq. (7), SGD with momentum).
 //! - `training` (feature `train`): Algorithm 2 — self-play, replay memory, checkpoints, resume.
@@ -35,3 +36,4 @@ pub mod trainer;
 #[cfg(feature = "train")]
 pub mod training;
 pub mod weights_io;
+pub mod worst_case;

@@ -99,8 +99,10 @@ pub fn momentum_step(
     learning_rate: f64,
     momentum: f64,
 ) -> candle_core::Result<()> {
-    *velocity = ((&*velocity * momentum)? + grad)?;
-    param.set(&(param.as_tensor() - (&*velocity * learning_rate)?)?)
+    // Detached: a gradient carries its autograd graph, and a momentum that kept it would chain
+    // every step's graph to the next (memory grows without bound — it did, 24 GB in 50k steps).
+    *velocity = ((&*velocity * momentum)? + grad)?.detach();
+    param.set(&(param.as_tensor().detach() - (&*velocity * learning_rate)?)?)
 }
 
 /// The trainable network: weights and biases as candle variables, in the core's layer order.

@@ -1,0 +1,342 @@
+//! `zerodrive budget`: how long one decision takes — the belief update plus the search — on the
+//! recorded and constructed worst-case scenes ([`crate::worst_case`]), and how many iterations fit
+//! into the 0.75 s step at a safety margin.
+//!
+//! Every time is read through the core's [`Clock`] trait: the search runs with a deadline that is
+//! never reached, so the planner reads the clock after every iteration, and a [`RecordingClock`]
+//! keeps those readings — one duration per iteration, measured by the same code path that
+//! enforces a deadline in the control loop. On a target, implement [`Clock`] for the cycle
+//! counter (e.g. `DWT.CYCCNT` on a Cortex-M, `CNTVCT_EL0` on a Cortex-A), wrap it in the same
+//! recording adapter (a fixed array instead of a `Vec`), and run the same scenes; the counts
+//! convert to time by the counter's frequency. Nothing in the core changes.
+//!
+//! "Iterations that fit": `⌊((1 − margin)·Δt − t_belief,max) / t_iteration⌋`, once with the
+//! 99th-percentile iteration time and once with the maximum (the conservative figure; on a host
+//! the maximum includes the operating system's interruptions).
+
+use std::cell::RefCell;
+use std::time::Instant;
+
+use serde::Serialize;
+use zerodrive_core::belief::PaperFilter;
+use zerodrive_core::network::baked;
+use zerodrive_core::network::int8::NetworkI8;
+use zerodrive_core::network::NetworkF32;
+use zerodrive_core::search::{Budget, Clock, Evaluator, Node, Planner, SearchConfig};
+use zerodrive_core::scene::Scene;
+use zerodrive_core::{Case, GenerativeModel};
+
+use crate::agents::{BoxedFilter, NetKind};
+use crate::worst_case::{TimingCase, constructed, recorded};
+
+/// Nanoseconds since the clock was made.
+#[derive(Clone, Copy, Debug)]
+pub struct HostClock(Instant);
+
+impl HostClock {
+    /// A clock starting now.
+    pub fn new() -> Self {
+        Self(Instant::now())
+    }
+}
+
+impl Default for HostClock {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Clock for HostClock {
+    fn now(&self) -> u64 {
+        self.0.elapsed().as_nanos() as u64
+    }
+}
+
+/// A clock that remembers every reading of an inner clock.
+#[derive(Debug)]
+pub struct RecordingClock<C> {
+    /// The clock read.
+    pub inner: C,
+    /// Every reading, in order.
+    pub readings: RefCell<Vec<u64>>,
+}
+
+impl<C: Clock> RecordingClock<C> {
+    /// Wraps `inner`.
+    pub fn new(inner: C) -> Self {
+        Self {
+            inner,
+            readings: RefCell::new(Vec::new()),
+        }
+    }
+}
+
+impl<C: Clock> Clock for RecordingClock<C> {
+    fn now(&self) -> u64 {
+        let t = self.inner.now();
+        self.readings.borrow_mut().push(t);
+        t
+    }
+}
+
+/// Median, 99th percentile and maximum of a sample (µs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Spread {
+    /// Median.
+    pub median: f64,
+    /// 99th percentile (nearest rank).
+    pub p99: f64,
+    /// Maximum.
+    pub max: f64,
+    /// Sample size.
+    pub count: usize,
+}
+
+impl Spread {
+    /// The spread of `xs`.
+    pub fn of(xs: &[f64]) -> Self {
+        let mut v = xs.to_vec();
+        v.sort_by(f64::total_cmp);
+        let rank = |q: f64| {
+            let k = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len().max(1));
+            v.get(k - 1).copied().unwrap_or(0.0)
+        };
+        Self {
+            median: rank(0.5),
+            p99: rank(0.99),
+            max: v.last().copied().unwrap_or(0.0),
+            count: v.len(),
+        }
+    }
+}
+
+/// The worst step of one scene class.
+#[derive(Clone, Debug, Serialize)]
+pub struct ClassWorst {
+    /// Scene class.
+    pub class: String,
+    /// Decisions timed.
+    pub decisions: usize,
+    /// Slowest step (belief update + search), µs.
+    pub step_max_us: f64,
+    /// Slowest belief update, µs.
+    pub belief_max_us: f64,
+}
+
+/// What `zerodrive budget` reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct BudgetReport {
+    /// Test case.
+    pub case: String,
+    /// Forward pass.
+    pub net: String,
+    /// Iterations per decision.
+    pub iterations: u32,
+    /// Safety margin (fraction of the step kept free).
+    pub margin: f64,
+    /// Step length Δt (s).
+    pub dt_s: f64,
+    /// Per search iteration (µs).
+    pub iteration_us: Spread,
+    /// Per belief update (µs).
+    pub belief_update_us: Spread,
+    /// Per search of `iterations` (µs).
+    pub search_us: Spread,
+    /// Per step: belief update + search (µs).
+    pub step_us: Spread,
+    /// `step_us` as fractions of Δt.
+    pub step_fraction_of_dt: Spread,
+    /// Iterations that fit at the margin, with the p99 iteration time.
+    pub iterations_fit_p99: u64,
+    /// Iterations that fit at the margin, with the maximum iteration time.
+    pub iterations_fit_max: u64,
+    /// The slowest step per scene class.
+    pub classes: Vec<ClassWorst>,
+}
+
+/// Options of a budget run.
+#[derive(Clone, Debug)]
+pub struct BudgetOptions {
+    /// Test case.
+    pub case: Case,
+    /// Recorded scenes (decisions) besides the constructed worst cases.
+    pub scenes: usize,
+    /// Forward pass.
+    pub net: NetKind,
+    /// Fraction of the step kept free.
+    pub margin: f64,
+    /// Iterations per decision.
+    pub iterations: u32,
+}
+
+fn time_case<E: Evaluator<Scene>>(
+    c: &TimingCase,
+    model: &GenerativeModel,
+    iterations: u32,
+    ev: &mut E,
+    out: &mut Samples,
+) -> Result<(), String> {
+    let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
+    let mut planner = Planner::with_storage(storage, SearchConfig::MCTS_NN, 1)
+        .map_err(|e| e.to_string())?
+        .with_belief(BoxedFilter(Box::new(PaperFilter::new())));
+    planner.reseed_all(1);
+    let clock = HostClock::new();
+    let (mut step_max, mut belief_max) = (0.0f64, 0.0f64);
+    for (k, step) in c.steps.iter().enumerate() {
+        let t0 = clock.now();
+        planner
+            .observe(&step.observation, model)
+            .map_err(|e| format!("{}: {e}", c.class))?;
+        let belief_us = (clock.now() - t0) as f64 / 1e3;
+        out.belief.push(belief_us);
+        belief_max = belief_max.max(belief_us);
+        if k + 1 < c.steps.len() {
+            continue; // history for the filter
+        }
+        let rec = RecordingClock::new(clock);
+        let start = rec.now();
+        let budget = Budget::iterations_until(iterations, u64::MAX);
+        let d = planner
+            .decide_from_belief(model, ev, budget, &rec)
+            .map_err(|e| format!("{}: {e}", c.class))?;
+        let r = rec.readings.borrow();
+        for w in r.windows(2) {
+            out.iteration.push((w[1] - w[0]) as f64 / 1e3);
+        }
+        let search_us = (r.last().copied().unwrap_or(start) - start) as f64 / 1e3;
+        debug_assert_eq!(r.len() as u32, d.iterations + 1);
+        out.search.push(search_us);
+        out.step.push(belief_us + search_us);
+        step_max = step_max.max(belief_us + search_us);
+    }
+    match out.classes.iter_mut().find(|w| w.class == c.class) {
+        Some(w) => {
+            w.decisions += 1;
+            w.step_max_us = w.step_max_us.max(step_max);
+            w.belief_max_us = w.belief_max_us.max(belief_max);
+        }
+        None => out.classes.push(ClassWorst {
+            class: c.class.to_string(),
+            decisions: 1,
+            step_max_us: step_max,
+            belief_max_us: belief_max,
+        }),
+    }
+    Ok(())
+}
+
+#[derive(Default)]
+struct Samples {
+    iteration: Vec<f64>,
+    belief: Vec<f64>,
+    search: Vec<f64>,
+    step: Vec<f64>,
+    classes: Vec<ClassWorst>,
+}
+
+/// Runs the budget measurement (single-threaded: one core, as on the ECU).
+pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
+    if !(0.0..1.0).contains(&opts.margin) {
+        return Err(format!("--margin must be in [0, 1), got {}", opts.margin));
+    }
+    if opts.iterations == 0 {
+        return Err("--iterations must be at least 1".into());
+    }
+    let model = GenerativeModel::paper(opts.case);
+    let p = *model.params();
+    let mut cases = constructed(opts.case);
+    // About one recorded decision per 10 steps of an IDM/MOBIL episode.
+    let per_episode = (p.episode_steps as usize / 10).max(1);
+    let episodes = opts.scenes.div_ceil(per_episode) as u64;
+    cases.extend(recorded(opts.case, episodes, 10).into_iter().take(opts.scenes));
+    let mut s = Samples::default();
+    for c in &cases {
+        match opts.net {
+            NetKind::I8 => {
+                let mut ev = NetworkI8 {
+                    network: baked::i8_network(opts.case),
+                    params: &p,
+                    case: opts.case,
+                };
+                time_case(c, &model, opts.iterations, &mut ev, &mut s)?
+            }
+            NetKind::F32 => {
+                let mut ev = NetworkF32 {
+                    weights: baked::f32_weights(opts.case),
+                    params: &p,
+                    case: opts.case,
+                };
+                time_case(c, &model, opts.iterations, &mut ev, &mut s)?
+            }
+        }
+    }
+    let dt_us = p.dt as f64 * 1e6;
+    let iteration = Spread::of(&s.iteration);
+    let belief = Spread::of(&s.belief);
+    let step = Spread::of(&s.step);
+    let available = (1.0 - opts.margin) * dt_us - belief.max;
+    let fit = |t: f64| if t > 0.0 { (available.max(0.0) / t) as u64 } else { 0 };
+    let fractions: Vec<f64> = s.step.iter().map(|x| x / dt_us).collect();
+    Ok(BudgetReport {
+        case: opts.case.name().into(),
+        net: match opts.net {
+            NetKind::I8 => "i8".into(),
+            NetKind::F32 => "f32".into(),
+        },
+        iterations: opts.iterations,
+        margin: opts.margin,
+        dt_s: p.dt as f64,
+        iteration_us: iteration,
+        belief_update_us: belief,
+        search_us: Spread::of(&s.search),
+        step_us: step,
+        step_fraction_of_dt: Spread::of(&fractions),
+        iterations_fit_p99: fit(iteration.p99),
+        iterations_fit_max: fit(iteration.max),
+        classes: s.classes,
+    })
+}
+
+impl BudgetReport {
+    /// A readable table.
+    pub fn table(&self) -> String {
+        let row = |name: &str, s: &Spread| {
+            format!(
+                "  {name:<22} {:>10.1} {:>10.1} {:>10.1} {:>7}\n",
+                s.median, s.p99, s.max, s.count
+            )
+        };
+        let mut t = format!(
+            "{} case, {} network, n = {}, margin {:.0} %, step {:.2} s\n",
+            self.case,
+            self.net,
+            self.iterations,
+            self.margin * 100.0,
+            self.dt_s
+        );
+        t += &format!("  {:<22} {:>10} {:>10} {:>10} {:>7}\n", "µs", "median", "p99", "max", "count");
+        t += &row("per iteration", &self.iteration_us);
+        t += &row("belief update", &self.belief_update_us);
+        t += &row("search (n iterations)", &self.search_us);
+        t += &row("step (update + search)", &self.step_us);
+        let f = &self.step_fraction_of_dt;
+        t += &format!(
+            "  step / Δt: median {:.4}, p99 {:.4}, max {:.4}\n",
+            f.median, f.p99, f.max
+        );
+        t += &format!(
+            "  iterations that fit at {:.0} % margin: {} (p99 iteration), {} (max iteration)\n",
+            self.margin * 100.0,
+            self.iterations_fit_p99,
+            self.iterations_fit_max
+        );
+        for c in &self.classes {
+            t += &format!(
+                "  worst step of {:<18} {:>10.1} µs (belief {:.1} µs) over {} decisions\n",
+                c.class, c.step_max_us, c.belief_max_us, c.decisions
+            );
+        }
+        t
+    }
+}
