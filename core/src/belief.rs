@@ -52,7 +52,11 @@ fn encode(x: [f32; D]) -> Particle {
     let (lo, hi) = bounds();
     core::array::from_fn(|d| {
         let span = hi[d] - lo[d];
-        let t = if span > 0.0 { (x[d] - lo[d]) / span } else { 0.0 };
+        let t = if span > 0.0 {
+            (x[d] - lo[d]) / span
+        } else {
+            0.0
+        };
         // NaN clamps to 0 through the `max`, so every input encodes to a valid particle.
         (t.max(0.0).min(1.0) * FULL_SCALE + 0.5) as u16
     })
@@ -433,7 +437,12 @@ mod tests {
             let back = decode(&encode(x));
             for d in 0..D {
                 let resolution = (hi[d] - lo[d]) / FULL_SCALE;
-                assert!((back[d] - x[d]).abs() <= resolution, "{d}: {} vs {}", back[d], x[d]);
+                assert!(
+                    (back[d] - x[d]).abs() <= resolution,
+                    "{d}: {} vs {}",
+                    back[d],
+                    x[d]
+                );
             }
         }
         // Out of range and NaN land on the range's ends, never outside.

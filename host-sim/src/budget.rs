@@ -19,11 +19,11 @@ use std::time::Instant;
 
 use serde::Serialize;
 use zerodrive_core::belief::PaperFilter;
+use zerodrive_core::network::NetworkF32;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::NetworkI8;
-use zerodrive_core::network::NetworkF32;
-use zerodrive_core::search::{Budget, Clock, Evaluator, Node, Planner, SearchConfig};
 use zerodrive_core::scene::Scene;
+use zerodrive_core::search::{Budget, Clock, Evaluator, Node, Planner, SearchConfig};
 use zerodrive_core::{Case, GenerativeModel};
 
 use crate::agents::{BoxedFilter, NetKind};
@@ -249,7 +249,11 @@ pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
     // About one recorded decision per 10 steps of an IDM/MOBIL episode.
     let per_episode = (p.episode_steps as usize / 10).max(1);
     let episodes = opts.scenes.div_ceil(per_episode) as u64;
-    cases.extend(recorded(opts.case, episodes, 10).into_iter().take(opts.scenes));
+    cases.extend(
+        recorded(opts.case, episodes, 10)
+            .into_iter()
+            .take(opts.scenes),
+    );
     let mut s = Samples::default();
     for c in &cases {
         match opts.net {
@@ -276,7 +280,13 @@ pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
     let belief = Spread::of(&s.belief);
     let step = Spread::of(&s.step);
     let available = (1.0 - opts.margin) * dt_us - belief.max;
-    let fit = |t: f64| if t > 0.0 { (available.max(0.0) / t) as u64 } else { 0 };
+    let fit = |t: f64| {
+        if t > 0.0 {
+            (available.max(0.0) / t) as u64
+        } else {
+            0
+        }
+    };
     let fractions: Vec<f64> = s.step.iter().map(|x| x / dt_us).collect();
     Ok(BudgetReport {
         case: opts.case.name().into(),
@@ -315,7 +325,10 @@ impl BudgetReport {
             self.margin * 100.0,
             self.dt_s
         );
-        t += &format!("  {:<22} {:>10} {:>10} {:>10} {:>7}\n", "µs", "median", "p99", "max", "count");
+        t += &format!(
+            "  {:<22} {:>10} {:>10} {:>10} {:>7}\n",
+            "µs", "median", "p99", "max", "count"
+        );
         t += &row("per iteration", &self.iteration_us);
         t += &row("belief update", &self.belief_update_us);
         t += &row("search (n iterations)", &self.search_us);

@@ -8,6 +8,8 @@
 //! - [`agents`]: the [`agents::Agent`] trait and the agents (`idm`, `idm-mobil`, `exit-idm`).
 //! - [`belief_run`]: the particle filter along an episode, and its estimation error.
 //! - [`demo`]: `zerodrive demo`, the deployed configuration against IDM/MOBIL in a minute.
+//! - [`budget`]: `zerodrive budget`, decision timing through the core's `Clock`.
+//! - [`footprint`]: `zerodrive footprint`, planner RAM, network flash, measured stack.
 //! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
 //! - [`sensor`]: what the ego observes of the true state.
 //! - [`render`]: SVG drawings of an episode.
@@ -22,11 +24,13 @@
 
 pub mod agents;
 pub mod belief_run;
+pub mod budget;
 pub mod demo;
 pub mod episode;
 pub mod eval;
 #[cfg(all(feature = "figures", feature = "train"))]
 pub mod figures;
+pub mod footprint;
 pub mod render;
 pub mod scenario;
 pub mod seeds;

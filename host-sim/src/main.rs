@@ -41,6 +41,42 @@ impl From<CaseArg> for Case {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Time belief update and search per iteration and per step on recorded and worst-case
+    /// scenes; report how many iterations fit into the 0.75 s step at a margin.
+    Budget {
+        /// Test case.
+        #[arg(long, value_enum, default_value_t = CaseArg::Exit)]
+        case: CaseArg,
+        /// Recorded decisions (from IDM/MOBIL episodes of validation seeds 9000+) besides the
+        /// constructed worst cases.
+        #[arg(long, default_value_t = 40)]
+        scenes: usize,
+        /// Forward pass.
+        #[arg(long, value_enum, default_value_t = NetKind::I8)]
+        net: NetKind,
+        /// Fraction of the step kept free.
+        #[arg(long, default_value_t = 0.5)]
+        margin: f64,
+        /// Iterations per decision.
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        iterations: u32,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Planner RAM at the paper's parameters, network flash, and the measured stack of one
+    /// worst-case decision.
+    Footprint {
+        /// Skip the stack measurement.
+        #[arg(long)]
+        no_stack: bool,
+        /// Internal: run one worst-case decision on a thread with this stack (the probe's child).
+        #[arg(long, hide = true)]
+        probe_stack: Option<usize>,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// The main job: MCTS/NN on the shipped int8 weights with the particle filter against
     /// IDM/MOBIL on a few exit-case episodes and the exit-special scenario, plus one SVG.
     Demo {
@@ -436,6 +472,46 @@ fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<()
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Budget {
+            case,
+            scenes,
+            net,
+            margin,
+            iterations,
+            json,
+        } => {
+            let opts = zerodrive_sim::budget::BudgetOptions {
+                case: case.into(),
+                scenes,
+                net,
+                margin,
+                iterations,
+            };
+            let r = zerodrive_sim::budget::run(&opts)?;
+            if json {
+                println!("{}", serde_json::to_string(&r).map_err(|e| e.to_string())?);
+            } else {
+                print!("{}", r.table());
+            }
+            Ok(())
+        }
+        Command::Footprint {
+            no_stack,
+            probe_stack,
+            json,
+        } => {
+            if let Some(bytes) = probe_stack {
+                return zerodrive_sim::footprint::probe_stack(bytes);
+            }
+            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+            let f = zerodrive_sim::footprint::measure((!no_stack).then_some(exe.as_path()))?;
+            if json {
+                println!("{}", serde_json::to_string(&f).map_err(|e| e.to_string())?);
+            } else {
+                print!("{}", f.table());
+            }
+            Ok(())
+        }
         Command::Demo {
             episodes,
             scenario_runs,

@@ -157,7 +157,11 @@ pub fn constructed(case: Case) -> Vec<TimingCase> {
     // Observed speeds jump by ±9 m/s each step: no particle predicts that, every track reseeds.
     for (k, s) in degenerate.iter_mut().enumerate() {
         for v in s.observation.vehicles.iter_mut() {
-            v.vx = if (k + v.id as usize) % 2 == 0 { 28.0 } else { 10.0 };
+            v.vx = if (k + v.id as usize) % 2 == 0 {
+                28.0
+            } else {
+                10.0
+            };
         }
     }
     vec![
@@ -194,7 +198,12 @@ mod tests {
                 assert_eq!(last.observation.vehicles.len(), N_MAX, "{}", c.class);
             }
             if c.class == "lane-changes" {
-                let moving = last.scene.others.iter().filter(|v| v.lane_change != 0).count();
+                let moving = last
+                    .scene
+                    .others
+                    .iter()
+                    .filter(|v| v.lane_change != 0)
+                    .count();
                 assert!(last.scene.ego.lane_change != 0 && moving >= 6, "{moving}");
             }
         }

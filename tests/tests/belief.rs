@@ -62,7 +62,10 @@ fn assert_sane<const M: usize>(f: &ParticleFilter<M>) {
         t.weights(&mut w);
         assert!(w.iter().all(|x| x.is_finite() && *x >= 0.0));
         assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-3);
-        assert!((0..500).all(|k| t.particle(k).is_some_and(|d| d.to_array().iter().all(|x| x.is_finite()))));
+        assert!((0..500).all(|k| {
+            t.particle(k)
+                .is_some_and(|d| d.to_array().iter().all(|x| x.is_finite()))
+        }));
         assert!(t.most_likely().validate().is_ok());
     }
 }
