@@ -1,0 +1,292 @@
+//! The C example control loop (`examples/control_loop.c`) compiled by gcc with
+//! `-Wall -Wextra -Werror` against the static library, run on a log replayed from a simulated
+//! drive, compared decision by decision with the same calls made from Rust, and run under
+//! valgrind memcheck. gcc and valgrind must be installed (`.ci/run` installs them).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use zerodrive_capi::*;
+use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_sim::agents::{AgentInput, AgentKind};
+use zerodrive_sim::episode::initial_state;
+use zerodrive_sim::seeds::{self, Stream, episode_seed};
+use zerodrive_sim::sensor;
+
+/// Observations of the first `steps` steps of exit-case evaluation episode 0 (IDM/MOBIL drives).
+fn drive(steps: usize) -> Vec<ZdObservation> {
+    let model = GenerativeModel::paper(Case::Exit);
+    let p = *model.params();
+    let es = episode_seed(1, 0);
+    let (mut scene, drivers) = initial_state(Case::Exit, &p, es);
+    let mut traffic = seeds::rng(es, Stream::Traffic);
+    let mut agent = AgentKind::IdmMobil.build();
+    let mut out = Vec::new();
+    for _ in 0..steps {
+        let obs = sensor::observe(&scene, &p);
+        let mut o = ZdObservation {
+            ego_x: obs.ego.x,
+            ego_v: obs.ego.v,
+            ego_half_lane: obs.ego.half_lane,
+            ego_lane_change: obs.ego.lane_change,
+            v_set: obs.acc.v_set,
+            t_set: obs.acc.t_set,
+            count: obs.vehicles.len() as u32,
+            vehicles: [ZdVehicle::default(); 20],
+        };
+        for (dst, v) in o.vehicles.iter_mut().zip(&obs.vehicles) {
+            *dst = ZdVehicle {
+                id: v.id,
+                x: v.x,
+                y: v.y,
+                vx: v.vx,
+                vy: v.vy,
+            };
+        }
+        out.push(o);
+        let legal = model.legal_actions(&scene, &drivers).unwrap();
+        let a = agent.act(&AgentInput {
+            scene: &scene,
+            drivers: &drivers,
+            model: &model,
+            legal,
+        });
+        if model
+            .step(&mut scene, &drivers, a, &mut traffic)
+            .unwrap()
+            .terminal
+        {
+            break;
+        }
+    }
+    out
+}
+
+fn write_log(obs: &[ZdObservation], path: &Path) {
+    let mut t = String::new();
+    for o in obs {
+        // `{:?}` prints the shortest text that parses back to the same f32, so C reads the
+        // exact values.
+        write!(
+            t,
+            "{:?} {:?} {} {} {:?} {:?} {}",
+            o.ego_x, o.ego_v, o.ego_half_lane, o.ego_lane_change, o.v_set, o.t_set, o.count
+        )
+        .unwrap();
+        for v in &o.vehicles[..o.count as usize] {
+            write!(t, " {} {:?} {:?} {:?} {:?}", v.id, v.x, v.y, v.vx, v.vy).unwrap();
+        }
+        t.push('\n');
+    }
+    std::fs::write(path, t).unwrap();
+}
+
+/// `<step> <action> <iterations> ok` lines, as the C program prints them, from Rust calls.
+fn rust_reference(obs: &[ZdObservation], iterations: u32) -> String {
+    let mut memory = vec![0u64; zd_planner_size().div_ceil(8)];
+    assert!(zd_planner_align() <= 8);
+    let mut p: *mut ZdPlanner = std::ptr::null_mut();
+    let bytes = memory.len() * 8;
+    // SAFETY: `memory` is a live, 8-aligned buffer of `bytes` bytes, `p` a valid out-pointer.
+    let s = unsafe { zd_planner_init(memory.as_mut_ptr().cast(), bytes, 1, 1, &mut p) };
+    assert_eq!(s, ZdStatus::Ok);
+    let mut out = String::new();
+    for (k, o) in obs.iter().enumerate() {
+        let mut d = ZdDecision::default();
+        // SAFETY: `p` is the live handle from above; `o` and `d` are valid references.
+        let s = unsafe { zd_observe(p, o) };
+        assert_eq!(s, ZdStatus::Ok);
+        let s = unsafe { zd_decide(p, iterations, 0, None, std::ptr::null_mut(), &mut d) };
+        assert_eq!(s, ZdStatus::Ok);
+        writeln!(out, "{k} {} {} ok", d.action, d.iterations).unwrap();
+    }
+    out
+}
+
+fn staticlib() -> PathBuf {
+    // target/<profile>/deps/c_example-… → target/<profile>/libzerodrive_capi.a
+    let exe = std::env::current_exe().unwrap();
+    let lib = exe
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("libzerodrive_capi.a");
+    assert!(lib.exists(), "{} not built", lib.display());
+    lib
+}
+
+fn compile(dir: &Path) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let bin = dir.join("control_loop");
+    let out = Command::new("gcc")
+        .args([
+            "-std=c11",
+            "-D_POSIX_C_SOURCE=200809L",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-O2",
+            "-g",
+        ])
+        .arg("-I")
+        .arg(root.join("include"))
+        .arg(root.join("examples/control_loop.c"))
+        .arg(staticlib())
+        .args(["-lpthread", "-ldl", "-lm", "-o"])
+        .arg(&bin)
+        .output()
+        .expect("gcc not found (install it: .ci/run does)");
+    assert!(
+        out.status.success(),
+        "gcc failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    bin
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("zerodrive-capi-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn c_control_loop_matches_rust_and_is_clean_under_valgrind() {
+    let dir = scratch("c");
+    let bin = compile(&dir);
+    let obs = drive(40);
+    let log = dir.join("drive.log");
+    write_log(&obs, &log);
+    let expected = rust_reference(&obs, 200);
+    for mode in [None, Some("--static")] {
+        let out = Command::new(&bin)
+            .arg(&log)
+            .args(["1", "200"])
+            .args(mode)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            expected,
+            "mode {mode:?}"
+        );
+    }
+
+    // Memcheck on a short log: no invalid access, no definite leak.
+    let short = dir.join("short.log");
+    write_log(&obs[..8], &short);
+    let out = Command::new("valgrind")
+        .args([
+            "--error-exitcode=99",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=definite",
+        ])
+        .arg(&bin)
+        .arg(&short)
+        .args(["1", "30"])
+        .output()
+        .expect("valgrind not found (install it: .ci/run does)");
+    assert!(
+        out.status.success(),
+        "valgrind reported errors:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn bad_calls_get_status_codes() {
+    let mut p: *mut ZdPlanner = std::ptr::null_mut();
+    let mut small = [0u64; 4];
+    // SAFETY: every pointer passed is null, or a live local of the stated size.
+    unsafe {
+        assert_eq!(
+            zd_planner_init(std::ptr::null_mut(), 0, 1, 0, &mut p),
+            ZdStatus::NullPointer
+        );
+        assert_eq!(
+            zd_planner_init(small.as_mut_ptr().cast(), 32, 1, 0, &mut p),
+            ZdStatus::BufferTooSmall
+        );
+        let mut big = vec![0u64; zd_planner_size() / 8 + 2];
+        let len = big.len() * 8 - 1;
+        let misaligned = big.as_mut_ptr().cast::<u8>().add(1).cast();
+        assert_eq!(
+            zd_planner_init(misaligned, len, 1, 0, &mut p),
+            ZdStatus::Misaligned
+        );
+        assert_eq!(
+            zd_planner_init(big.as_mut_ptr().cast(), len, 7, 0, &mut p),
+            ZdStatus::InvalidInput
+        );
+        assert_eq!(
+            zd_planner_init(big.as_mut_ptr().cast(), len, 0, 0, &mut p),
+            ZdStatus::Ok
+        );
+        let mut d = ZdDecision::default();
+        assert_eq!(
+            zd_decide(p, 10, 0, None, std::ptr::null_mut(), &mut d),
+            ZdStatus::NoObservation
+        );
+        let mut o = drive(1)[0];
+        o.count = 21;
+        assert_eq!(zd_observe(p, &o), ZdStatus::InvalidObservation);
+        o.count = 1;
+        o.ego_v = f32::NAN;
+        assert_eq!(zd_observe(p, &o), ZdStatus::InvalidInput);
+        let mut o = drive(1)[0];
+        if o.count >= 2 {
+            o.vehicles[1].id = o.vehicles[0].id;
+            assert_eq!(zd_observe(p, &o), ZdStatus::InvalidObservation);
+        }
+        let o = drive(1)[0];
+        assert_eq!(zd_observe(p, &o), ZdStatus::Ok);
+        assert_eq!(
+            zd_decide(p, 0, 0, None, std::ptr::null_mut(), &mut d),
+            ZdStatus::EmptyBudget
+        );
+        assert_eq!(
+            zd_decide(p, 2001, 0, None, std::ptr::null_mut(), &mut d),
+            ZdStatus::InvalidInput
+        );
+        assert_eq!(
+            zd_decide(p, 5, 0, None, std::ptr::null_mut(), std::ptr::null_mut()),
+            ZdStatus::NullPointer
+        );
+        assert_eq!(
+            zd_decide(p, 5, 0, None, std::ptr::null_mut(), &mut d),
+            ZdStatus::Ok
+        );
+        assert!(d.action < 5 && d.iterations == 5);
+        assert_eq!(
+            zd_decide(
+                std::ptr::null_mut(),
+                5,
+                0,
+                None,
+                std::ptr::null_mut(),
+                &mut d
+            ),
+            ZdStatus::NullPointer
+        );
+        // Every status has a message.
+        for s in [
+            ZdStatus::Ok,
+            ZdStatus::NotInitialised,
+            ZdStatus::AlreadyInitialised,
+        ] {
+            assert!(
+                !std::ffi::CStr::from_ptr(zd_status_message(s))
+                    .to_bytes()
+                    .is_empty()
+            );
+        }
+    }
+}

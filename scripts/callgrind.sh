@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Deterministic instruction counts of one worst-case decision (exit case, full-sensor-range scene,
+# four particle-filter updates, then MCTS/NN with n = 2000 on the baked int8 network) under
+# valgrind's callgrind: the same binary gives the same counts on any machine, unlike wall time.
+# Installs valgrind with apt-get if it is missing. Prints the counts inside the search
+# (`Planner::decide`, one decision of 2000 iterations) and inside the four belief updates
+# (`ParticleFilter::observe`).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! command -v valgrind > /dev/null; then
+  (apt-get update -qq && apt-get install -y -qq valgrind) > /dev/null
+fi
+cargo build --release -q -p zerodrive-sim
+out="${TMPDIR:-/tmp}/zerodrive-callgrind"
+mkdir -p "$out"
+# decide_from_belief is inlined into the probe; Planner::decide is the search itself.
+for what in "zerodrive_core::search::planner::Planner<S,B>::decide" \
+            "zerodrive_core::belief::ParticleFilter<_>::observe"; do
+  name="${what##*::}"
+  valgrind --tool=callgrind --callgrind-out-file="$out/$name.out" \
+    --toggle-collect="$what" \
+    target/release/zerodrive footprint --probe-stack 0 > /dev/null 2> "$out/$name.log"
+  ir=$(grep -E '^(summary|totals):' "$out/$name.out" | head -1 | awk '{print $2}')
+  echo "$what: $ir instructions"
+done
