@@ -57,8 +57,8 @@ fn encode(x: [f32; D]) -> Particle {
         } else {
             0.0
         };
-        // NaN clamps to 0 through the `max`, so every input encodes to a valid particle.
-        (t.max(0.0).min(1.0) * FULL_SCALE + 0.5) as u16
+        // NaN stays NaN through `clamp`, and a NaN cast to u16 is 0: every input encodes.
+        (t.clamp(0.0, 1.0) * FULL_SCALE + 0.5) as u16
     })
 }
 

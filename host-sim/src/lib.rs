@@ -10,6 +10,7 @@
 //! - [`demo`]: `zerodrive demo`, the deployed configuration against IDM/MOBIL in a minute.
 //! - [`budget`]: `zerodrive budget`, decision timing through the core's `Clock`.
 //! - [`footprint`]: `zerodrive footprint`, planner RAM, network flash, measured stack.
+//! - [`hil`]: `record`, `ecu`, `replay` — the `.zdlog` format and bench replay, bit-exact.
 //! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
 //! - [`sensor`]: what the ego observes of the true state.
 //! - [`render`]: SVG drawings of an episode.
@@ -31,6 +32,7 @@ pub mod eval;
 #[cfg(all(feature = "figures", feature = "train"))]
 pub mod figures;
 pub mod footprint;
+pub mod hil;
 pub mod render;
 pub mod scenario;
 pub mod seeds;

@@ -41,6 +41,45 @@ impl From<CaseArg> for Case {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Record drives of the deployed planner (sensor view + particle filter) to a .zdlog file:
+    /// every step's observation, decision, iterations and timing.
+    Record {
+        /// Test case.
+        #[arg(long, value_enum)]
+        case: CaseArg,
+        /// Search agent (mcts-nn or mcts).
+        #[arg(long, value_enum, default_value_t = AgentKind::MctsNn)]
+        agent: AgentKind,
+        /// Forward pass of mcts-nn.
+        #[arg(long, value_enum, default_value_t = NetKind::I8)]
+        net: NetKind,
+        /// Episodes (the first ones of --seed's evaluation set).
+        #[arg(long, default_value_t = 1)]
+        episodes: u64,
+        /// Evaluation seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Iterations per decision.
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..=65534))]
+        iterations: u32,
+        /// Output file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run the planner as an ECU process: framed requests on stdin, framed responses on stdout.
+    Ecu,
+    /// Replay a .zdlog against the planner (in process or in an `ecu` child process), check every
+    /// decision is bit-identical, and report per-frame latency.
+    Replay {
+        /// The log.
+        log: PathBuf,
+        /// Where the planner runs.
+        #[arg(long, value_enum, default_value_t = zerodrive_sim::hil::Via::Inproc)]
+        via: zerodrive_sim::hil::Via,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Time belief update and search per iteration and per step on recorded and worst-case
     /// scenes; report how many iterations fit into the 0.75 s step at a margin.
     Budget {
@@ -472,6 +511,68 @@ fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<()
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Record {
+            case,
+            agent,
+            net,
+            episodes,
+            seed,
+            iterations,
+            out,
+        } => {
+            if !agent.is_search() {
+                return Err("record needs a search agent (mcts-nn or mcts)".into());
+            }
+            let header = zerodrive_sim::hil::log::LogHeader {
+                case: Case::from(case).name().into(),
+                agent: agent.name().into(),
+                net: match net {
+                    NetKind::I8 => "i8".into(),
+                    NetKind::F32 => "f32".into(),
+                },
+                iterations,
+                seed,
+                episodes,
+                source_commit: zerodrive_sim::weights_io::source_commit(),
+            };
+            let n = zerodrive_sim::hil::record(&header, &out)?;
+            eprintln!("wrote {} ({n} frames)", out.display());
+            Ok(())
+        }
+        Command::Ecu => {
+            zerodrive_sim::hil::ecu::serve(std::io::stdin().lock(), std::io::stdout().lock())
+                .map_err(|e| e.to_string())
+        }
+        Command::Replay { log, via, json } => {
+            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+            let r = zerodrive_sim::hil::replay(&log, via, &exe)?;
+            if json {
+                println!("{}", serde_json::to_string(&r).map_err(|e| e.to_string())?);
+            } else {
+                let l = &r.latency_us;
+                println!(
+                    "{} frames via {}: {} mismatches{}; latency per frame median {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+                    r.frames,
+                    r.via,
+                    r.mismatches,
+                    if r.first_mismatches.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" (frames {:?})", r.first_mismatches)
+                    },
+                    l.median,
+                    l.p99,
+                    l.max
+                );
+            }
+            if r.mismatches > 0 {
+                return Err(format!(
+                    "{} decisions differ from the recording",
+                    r.mismatches
+                ));
+            }
+            Ok(())
+        }
         Command::Budget {
             case,
             scenes,

@@ -8,7 +8,7 @@ mod rule_based;
 mod search;
 
 pub use rule_based::RuleBased;
-pub use search::{BeliefMode, BoxedFilter, Net, RootRecord, SearchAgent};
+pub use search::{BeliefMode, BoxedFilter, Net, NetEvaluator, RootRecord, SearchAgent};
 use zerodrive_core::Case;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::QuantizedNetwork;

@@ -23,10 +23,11 @@ use zerodrive_core::network::{Features, NetworkF32, NetworkWeights};
 use zerodrive_core::observation::Observation;
 use zerodrive_core::rng::splitmix64;
 use zerodrive_core::scene::{Drivers, Scene};
+use zerodrive_core::search::Evaluation;
 use zerodrive_core::search::{
     Belief, Budget, Evaluator, NoClock, Node, Planner, SearchConfig, UniformEvaluator,
 };
-use zerodrive_core::{Error, GenerativeModel};
+use zerodrive_core::{ActionMask, Case, Error, GenerativeModel, Params};
 
 use super::{Agent, AgentInput};
 use crate::seeds::Stream;
@@ -95,6 +96,46 @@ pub struct RootRecord {
     pub policy: [f32; Action::COUNT],
 }
 
+/// The evaluator of a [`Net`] for one decision: one type for the planner, whichever network.
+#[derive(Clone, Debug)]
+pub enum NetEvaluator<'a> {
+    /// Uniform prior, constant value.
+    Uniform(UniformEvaluator),
+    /// The f32 network.
+    F32(NetworkF32<'a>),
+    /// The int8 network.
+    I8(NetworkI8<'a>),
+}
+
+impl Evaluator<Scene> for NetEvaluator<'_> {
+    fn evaluate(&mut self, state: &Scene, legal: ActionMask) -> Evaluation {
+        match self {
+            NetEvaluator::Uniform(u) => u.evaluate(state, legal),
+            NetEvaluator::F32(n) => n.evaluate(state, legal),
+            NetEvaluator::I8(n) => n.evaluate(state, legal),
+        }
+    }
+}
+
+impl Net {
+    /// The evaluator for `params` and `case`.
+    pub fn evaluator<'a>(&'a self, params: &'a Params, case: Case) -> NetEvaluator<'a> {
+        match self {
+            Net::Uniform(u) => NetEvaluator::Uniform(*u),
+            Net::F32(w) => NetEvaluator::F32(NetworkF32 {
+                weights: w,
+                params,
+                case,
+            }),
+            Net::I8(q) => NetEvaluator::I8(NetworkI8 {
+                network: q,
+                params,
+                case,
+            }),
+        }
+    }
+}
+
 /// An agent that decides by tree search.
 pub struct SearchAgent {
     planner: Planner<Box<[Node<Scene>]>, BoxedFilter>,
@@ -139,33 +180,14 @@ impl SearchAgent {
     }
 
     fn decide(&mut self, input: &AgentInput<'_>) -> Result<(Action, RootRecord), Error> {
-        let (params, case) = (input.model.params(), input.model.case());
-        let (planner, mode, n) = (&mut self.planner, self.mode, self.iterations);
-        match &self.net {
-            Net::Uniform(u) => Self::decide_with(planner, mode, n, input, &mut u.clone()),
-            Net::F32(w) => Self::decide_with(
-                planner,
-                mode,
-                n,
-                input,
-                &mut NetworkF32 {
-                    weights: w,
-                    params,
-                    case,
-                },
-            ),
-            Net::I8(q) => Self::decide_with(
-                planner,
-                mode,
-                n,
-                input,
-                &mut NetworkI8 {
-                    network: q,
-                    params,
-                    case,
-                },
-            ),
-        }
+        let mut ev = self.net.evaluator(input.model.params(), input.model.case());
+        Self::decide_with(
+            &mut self.planner,
+            self.mode,
+            self.iterations,
+            input,
+            &mut ev,
+        )
     }
 
     fn decide_with<E: Evaluator<Scene>>(

@@ -1,0 +1,175 @@
+//! HIL replay: a recorded drive replays bit-exactly in process and through the `zerodrive ecu`
+//! child process; damaged logs give errors that name the frame.
+
+use std::io::Cursor;
+use std::path::PathBuf;
+
+use zerodrive_core::search::SearchConfig;
+use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_sim::agents::{BeliefMode, Net, SearchAgent};
+use zerodrive_sim::episode::run_episode;
+use zerodrive_sim::hil::ecu::{Request, Response, serve};
+use zerodrive_sim::hil::log::{self, LogError, LogHeader, read_log, write_frame};
+use zerodrive_sim::hil::{Via, record, replay};
+use zerodrive_sim::seeds::episode_seed;
+
+fn header(episodes: u64) -> LogHeader {
+    LogHeader {
+        case: "exit".into(),
+        agent: "mcts-nn".into(),
+        net: "i8".into(),
+        iterations: 60,
+        seed: 1,
+        episodes,
+        source_commit: "test".into(),
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("zerodrive-hil-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn exe() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_zerodrive"))
+}
+
+#[test]
+fn recorded_drive_replays_bit_exactly_in_process_and_via_the_ecu() {
+    let dir = scratch("replay");
+    let path = dir.join("drive.zdlog");
+    let frames = record(&header(2), &path).unwrap();
+    assert!(frames > 40);
+    for via in [Via::Inproc, Via::Ecu] {
+        let r = replay(&path, via, &exe()).unwrap();
+        assert_eq!(r.frames, frames);
+        assert_eq!(r.mismatches, 0, "{via:?}: frames {:?}", r.first_mismatches);
+        assert_eq!(r.latency_us.count, frames);
+    }
+    // The recorded drive is the drive the evaluation's pf search agent makes.
+    let bytes = std::fs::read(&path).unwrap();
+    let (_, logged) = read_log(&mut Cursor::new(&bytes)).unwrap();
+    let model = GenerativeModel::paper(Case::Exit);
+    let mut agent = SearchAgent::new(
+        SearchConfig::MCTS_NN,
+        60,
+        BeliefMode::Pf,
+        Net::I8(Box::new(
+            zerodrive_core::network::baked::i8_network(Case::Exit).clone(),
+        )),
+    );
+    let ep = run_episode(&model, &mut agent, episode_seed(1, 0), true).unwrap();
+    let first: Vec<u8> = logged
+        .iter()
+        .filter(|f| f.episode == 0)
+        .map(|f| f.applied_action)
+        .collect();
+    let eval: Vec<u8> = ep.trace.iter().map(|s| s.action.index() as u8).collect();
+    assert_eq!(first, eval);
+
+    // A changed decision is caught: tamper with one recorded decision and re-frame the file.
+    let (h, mut fs) = read_log(&mut Cursor::new(&bytes)).unwrap();
+    if let Ok(d) = fs[5].decision.as_mut() {
+        d.visits[0] += 1;
+    }
+    let mut w = Vec::new();
+    log::write_header(&mut w, &h).unwrap();
+    for f in &fs {
+        write_frame(&mut w, f).unwrap();
+    }
+    let tampered = dir.join("tampered.zdlog");
+    std::fs::write(&tampered, w).unwrap();
+    let r = replay(&tampered, Via::Inproc, &exe()).unwrap();
+    assert_eq!((r.mismatches, r.first_mismatches.clone()), (1, vec![6]));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn damaged_logs_name_the_frame() {
+    let dir = scratch("damaged");
+    let path = dir.join("drive.zdlog");
+    record(&header(1), &path).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    let read = |b: &[u8]| read_log(&mut Cursor::new(b)).map(|_| ()).unwrap_err();
+    // Offsets: 10 bytes of magic + version, then the header frame.
+    let header_len = u32::from_le_bytes(good[10..14].try_into().unwrap()) as usize;
+    let frame1 = 10 + 8 + header_len;
+    let frame1_len = u32::from_le_bytes(good[frame1..frame1 + 4].try_into().unwrap()) as usize;
+    let frame2 = frame1 + 8 + frame1_len;
+
+    // Truncated inside frame 2.
+    let e = read(&good[..frame2 + 20]);
+    assert!(matches!(e, LogError::Truncated { frame: 2, .. }), "{e}");
+    assert!(e.to_string().starts_with("frame 2:"), "{e}");
+    // One flipped payload byte in frame 1.
+    let mut b = good.clone();
+    b[frame1 + 8 + 3] ^= 0x40;
+    let e = read(&b);
+    assert!(matches!(e, LogError::Crc { frame: 1, .. }), "{e}");
+    // Absurd length in frame 2.
+    let mut b = good.clone();
+    b[frame2..frame2 + 4].copy_from_slice(&0xFFFF_FFF0u32.to_le_bytes());
+    let e = read(&b);
+    assert!(matches!(e, LogError::TooLong { frame: 2, .. }), "{e}");
+    // Wrong version, wrong magic, empty file.
+    let mut b = good.clone();
+    b[8] = 9;
+    assert_eq!(read(&b), LogError::Version(9));
+    let mut b = good.clone();
+    b[0] = b'X';
+    assert_eq!(read(&b), LogError::NotALog);
+    assert_eq!(read(&[]), LogError::NotALog);
+    // A frame whose CRC matches but whose payload is not a frame.
+    let mut b = good[..frame1].to_vec();
+    write_frame(&mut b, &"not a frame").unwrap();
+    let e = read(&b);
+    assert!(matches!(e, LogError::Decode { frame: 1, .. }), "{e}");
+    // replay reports the file and the frame.
+    let cut = dir.join("cut.zdlog");
+    std::fs::write(&cut, &good[..frame2 + 20]).unwrap();
+    let e = replay(&cut, Via::Inproc, &exe()).unwrap_err();
+    assert!(e.contains("cut.zdlog") && e.contains("frame 2"), "{e}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn ecu_link_refuses_out_of_order_requests() {
+    let mut input = Vec::new();
+    let step = Request::Step {
+        ego: log::LoggedEgo {
+            x: 0.0,
+            v: 20.0,
+            half_lane: 0,
+            lane_change: 0,
+            v_set: 25.0,
+            t_set: 1.5,
+        },
+        vehicles: vec![],
+    };
+    write_frame(&mut input, &step).unwrap();
+    let mut bad = header(1);
+    bad.agent = "idm".into();
+    write_frame(&mut input, &Request::Configure(bad)).unwrap();
+    write_frame(&mut input, &Request::Configure(header(1))).unwrap();
+    write_frame(&mut input, &Request::Reset(3)).unwrap();
+    write_frame(&mut input, &step).unwrap();
+    write_frame(&mut input, &Request::Shutdown).unwrap();
+    let mut output = Vec::new();
+    serve(Cursor::new(input), &mut output).unwrap();
+    let mut r = Cursor::new(output);
+    let mut next = |k| log::read_frame::<_, Response>(&mut r, k).unwrap().unwrap();
+    assert!(matches!(next(1), Response::Error(_)));
+    assert!(matches!(next(2), Response::Error(_)));
+    assert_eq!(next(3), Response::Ready);
+    assert_eq!(next(4), Response::Ready);
+    assert!(matches!(next(5), Response::Decision(Ok(_))));
+    assert_eq!(next(6), Response::Ready);
+    // A corrupted request stream ends the session with an error naming the frame.
+    let mut input = Vec::new();
+    write_frame(&mut input, &Request::Reset(1)).unwrap();
+    let n = input.len();
+    input[n - 1] ^= 1;
+    let e = serve(Cursor::new(input), Vec::new()).unwrap_err();
+    assert!(matches!(e, LogError::Crc { frame: 0, .. }), "{e}");
+}
