@@ -8,8 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 case_="$1"; agent="$2"; shift 2
 ns=("$@"); [ ${#ns[@]} -gt 0 ] || ns=(1 3 10 30 100 300 1000 2000)
-cargo build --release -q
 bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
+[ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
 mkdir -p results/sweep
 for n in "${ns[@]}"; do
   out="results/sweep/$case_-$agent-n$n.json"

@@ -382,6 +382,17 @@ pub fn run(
             for s in &summaries {
                 state.evaluations_csv += &eval_row(&state, s);
             }
+            // Keep the evaluated network, so a checkpoint can be chosen later on validation
+            // seeds (never on these evaluation results).
+            let mut features: Vec<_> = memory.samples().iter().map(|s| s.features).collect();
+            if features.is_empty() {
+                // Nothing played yet: calibrate on the recorded IDM/MOBIL states instead.
+                features = weights_io::recorded_features(case, 20, 7000);
+            }
+            let calib = weights_io::calibrate(&w, &features);
+            let snapshot = run_dir.0.join(format!("network-{}.safetensors", state.samples));
+            std::fs::write(&snapshot, weights_io::to_safetensors(&w, &calib)?)
+                .map_err(|e| format!("cannot write {}: {e}", snapshot.display()))?;
             bar.set_message(last_eval_message(&summaries));
             state.last_evaluation = summaries;
             while state.next_eval <= state.samples {
