@@ -5,13 +5,14 @@
 # an existing result is kept (delete it to rerun).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q
+bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
+[ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
 mkdir -p results
 for c in exit continuous; do
   for b in omniscient pf; do
     out="results/mcts-$c-$b-n2000.json"
     if [ -s "$out" ]; then echo "keeping $out"; continue; fi
-    ./target/release/zerodrive eval --case "$c" --agent mcts --episodes 100 --seed 1 \
+    "$bin" eval --case "$c" --agent mcts --episodes 100 --seed 1 \
       --iterations 2000 --belief "$b" --json > "$out.tmp"
     mv "$out.tmp" "$out"
   done

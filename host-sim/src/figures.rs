@@ -415,7 +415,10 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     title: "Exit case: success rate during training".into(),
                     x_label: "training samples".into(),
                     y_label: "exit reached in lane 0 (fraction)".into(),
-                    series: series_by_belief(&rows, |r| r.success.map(|s| (s, 0.0))),
+                    series: series_by_belief(&rows, |r| {
+                        r.success
+                            .map(|p| (p, binomial_stderr(p, summary.options.eval_episodes)))
+                    }),
                     references: refs
                         .iter()
                         .filter_map(|(l, s)| s.success_rate.map(|r| (l.clone(), r)))
@@ -481,7 +484,10 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                                 baseline("continuous", "idm-mobil").map_or(1.0, |b| b.mean_speed);
                             (n as f64, s.mean_speed / v, s.mean_speed_stderr / v)
                         }
-                        Case::Exit => (n as f64, s.success_rate.unwrap_or(0.0), 0.0),
+                        Case::Exit => {
+                            let p = s.success_rate.unwrap_or(0.0);
+                            (n as f64, p, binomial_stderr(p, s.episodes))
+                        }
                     };
                     points.push(point);
                 }
@@ -529,6 +535,11 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
         )?);
     }
     Ok(written)
+}
+
+/// Standard error of a success fraction `p` over `n` episodes, `√(p(1−p)/n)`.
+fn binomial_stderr(p: f64, n: usize) -> f64 {
+    (p * (1.0 - p) / n.max(1) as f64).sqrt()
 }
 
 /// The iteration counts of the performance-against-n figures (the paper's).

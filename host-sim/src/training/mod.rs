@@ -390,7 +390,9 @@ pub fn run(
                 features = weights_io::recorded_features(case, 20, 7000);
             }
             let calib = weights_io::calibrate(&w, &features);
-            let snapshot = run_dir.0.join(format!("network-{}.safetensors", state.samples));
+            let snapshot = run_dir
+                .0
+                .join(format!("network-{}.safetensors", state.samples));
             std::fs::write(&snapshot, weights_io::to_safetensors(&w, &calib)?)
                 .map_err(|e| format!("cannot write {}: {e}", snapshot.display()))?;
             bar.set_message(last_eval_message(&summaries));

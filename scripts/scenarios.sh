@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Both of the paper's scenarios for every agent (8 noise seeds, 0–7; n = 2000 for the search
+# agents, MCTS/NN on the shipped weights): results/scenarios/<scenario>-<agent>.json and the
+# first run drawn to docs/figures/scenario-<scenario>-<agent>.svg. Keeps existing results.
+# Usage: scripts/scenarios.sh [double-lane-change|exit-special …]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
+[ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
+names=("$@"); [ ${#names[@]} -gt 0 ] || names=(double-lane-change exit-special)
+mkdir -p results/scenarios docs/figures
+for s in "${names[@]}"; do
+  for a in idm idm-mobil exit-idm mcts mcts-nn; do
+    out="results/scenarios/$s-$a.json"
+    if [ -s "$out" ]; then echo "keeping $out"; continue; fi
+    "$bin" scenario "$s" --agent "$a" --seed 0 --runs 8 --iterations 2000 \
+      --out "docs/figures/scenario-$s-$a.svg" --json > "$out.tmp"
+    mv "$out.tmp" "$out"
+    echo "wrote $out"
+  done
+done
