@@ -3,7 +3,7 @@
 # four particle-filter updates, then MCTS/NN with n = 2000 on the baked int8 network) under
 # valgrind's callgrind: the same binary gives the same counts on any machine, unlike wall time.
 # Installs valgrind with apt-get if it is missing. Prints the counts inside the search
-# (`Planner::decide`, one decision of 2000 iterations) and inside the four belief updates
+# (the 2000 iterations of one decision) and inside the four belief updates
 # (`ParticleFilter::observe`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,10 +13,11 @@ fi
 cargo build --release -q -p zerodrive-sim
 out="${TMPDIR:-/tmp}/zerodrive-callgrind"
 mkdir -p "$out"
-# decide_from_belief is inlined into the probe; Planner::decide is the search itself.
-for what in "zerodrive_core::search::planner::Planner<S,B>::decide" \
+# What gets inlined varies between builds, so the search is counted where it cannot be inlined
+# away: the 2000 calls of Tree::iterate (the root's evaluation, one network call, is outside).
+for what in "*Tree<St,S>>::iterate" \
             "zerodrive_core::belief::ParticleFilter<_>::observe"; do
-  name="${what##*::}"
+  name="${what##*::}"; name="${name%%<*}"
   valgrind --tool=callgrind --callgrind-out-file="$out/$name.out" \
     --toggle-collect="$what" \
     target/release/zerodrive footprint --probe-stack 0 > /dev/null 2> "$out/$name.log"

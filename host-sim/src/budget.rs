@@ -10,9 +10,10 @@
 //! recording adapter (a fixed array instead of a `Vec`), and run the same scenes; the counts
 //! convert to time by the counter's frequency. Nothing in the core changes.
 //!
-//! "Iterations that fit": `⌊((1 − margin)·Δt − t_belief,max) / t_iteration⌋`, once with the
-//! 99th-percentile iteration time and once with the maximum (the conservative figure; on a host
-//! the maximum includes the operating system's interruptions).
+//! "Iterations that fit": `⌊((1 − margin)·Δt − t_belief,max) / t_iteration⌋`, with the
+//! 99th-percentile iteration time, with the maximum single iteration (on a host that includes the
+//! operating system's interruptions, so it is only meaningful on a target), and with the mean
+//! iteration time of the slowest whole decision (the figure to size a budget by on a host).
 
 use std::cell::RefCell;
 use std::time::Instant;
@@ -150,6 +151,8 @@ pub struct BudgetReport {
     pub iterations_fit_p99: u64,
     /// Iterations that fit at the margin, with the maximum iteration time.
     pub iterations_fit_max: u64,
+    /// Iterations that fit at the margin at the mean iteration time of the slowest decision.
+    pub iterations_fit_worst_decision: u64,
     /// The slowest step per scene class.
     pub classes: Vec<ClassWorst>,
 }
@@ -304,6 +307,7 @@ pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
         step_fraction_of_dt: Spread::of(&fractions),
         iterations_fit_p99: fit(iteration.p99),
         iterations_fit_max: fit(iteration.max),
+        iterations_fit_worst_decision: fit(Spread::of(&s.search).max / opts.iterations as f64),
         classes: s.classes,
     })
 }
@@ -339,10 +343,11 @@ impl BudgetReport {
             f.median, f.p99, f.max
         );
         t += &format!(
-            "  iterations that fit at {:.0} % margin: {} (p99 iteration), {} (max iteration)\n",
+            "  iterations that fit at {:.0} % margin: {} (p99 iteration), {} (max iteration), {} (mean iteration of the slowest decision)\n",
             self.margin * 100.0,
             self.iterations_fit_p99,
-            self.iterations_fit_max
+            self.iterations_fit_max,
+            self.iterations_fit_worst_decision
         );
         for c in &self.classes {
             t += &format!(
