@@ -104,15 +104,23 @@ fn rust_reference(obs: &[ZdObservation], iterations: u32) -> String {
     out
 }
 
+/// Builds the static library with the cargo running this test (a `cargo test` builds only the
+/// rlib), in its own target folder so it never waits on the outer build's lock.
 fn staticlib() -> PathBuf {
-    // target/<profile>/deps/c_example-… → target/<profile>/libzerodrive_capi.a
-    let exe = std::env::current_exe().unwrap();
-    let lib = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("libzerodrive_capi.a");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let target = root.join("../../target/capi-staticlib");
+    let out = Command::new(env!("CARGO"))
+        .args(["build", "--release", "-p", "zerodrive-capi", "--target-dir"])
+        .arg(&target)
+        .current_dir(root)
+        .output()
+        .expect("cannot run cargo");
+    assert!(
+        out.status.success(),
+        "building the static library failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lib = target.join("release/libzerodrive_capi.a");
     assert!(lib.exists(), "{} not built", lib.display());
     lib
 }
