@@ -190,7 +190,15 @@ pub struct Int8Agreement {
     pub argmax: f64,
     /// Fraction where |ΔV| ≤ 0.25 (of the 0–20 value range).
     pub value_within_quarter: f64,
+    /// States where the f32 policy is decisive: its best action's probability exceeds the
+    /// second best's by at least [`DECISIVE_GAP`].
+    pub decisive_states: usize,
+    /// Fraction of the decisive states where the argmax agrees.
+    pub argmax_decisive: f64,
 }
+
+/// The probability gap between the f32 policy's two best actions that makes a state decisive.
+pub const DECISIVE_GAP: f32 = 0.05;
 
 /// Compares `q` with `w` on `features` (`q_max` scales the value).
 pub fn int8_agreement(
@@ -204,20 +212,29 @@ pub fn int8_agreement(
             .max_by(|&i, &j| p[i].total_cmp(&p[j]))
             .unwrap_or(0)
     };
-    let (mut agree, mut close) = (0usize, 0usize);
+    let (mut agree, mut close, mut decisive, mut agree_decisive) = (0usize, 0usize, 0usize, 0usize);
     for f in features {
         let (a, b) = (
             w.forward(f).evaluation(q_max),
             q.forward(f).evaluation(q_max),
         );
-        agree += usize::from(argmax(&a.prior) == argmax(&b.prior));
+        let same = argmax(&a.prior) == argmax(&b.prior);
+        agree += usize::from(same);
         close += usize::from((a.value - b.value).abs() <= 0.25);
+        let mut p = a.prior;
+        p.sort_by(|x, y| y.total_cmp(x));
+        if p[0] - p[1] >= DECISIVE_GAP {
+            decisive += 1;
+            agree_decisive += usize::from(same);
+        }
     }
     let n = features.len().max(1) as f64;
     Int8Agreement {
         states: features.len(),
         argmax: agree as f64 / n,
         value_within_quarter: close as f64 / n,
+        decisive_states: decisive,
+        argmax_decisive: agree_decisive as f64 / decisive.max(1) as f64,
     }
 }
 

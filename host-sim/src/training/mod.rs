@@ -536,7 +536,14 @@ fn export(
     weights: &NetworkWeights,
     memory: &ReplayMemory,
 ) -> Result<(), String> {
-    let features: Vec<_> = memory.samples().iter().map(|s| s.features).collect();
+    // The ranges cover the states the agent visits *and* IDM/MOBIL's (20 episodes of the
+    // calibration seeds 7000+): calibrated on the replay memory alone, the trained continuous
+    // network clipped activations on states it rarely visits and its int8 argmax agreed with f32
+    // on only 98.95 % of recorded IDM/MOBIL states (tests/tests/weights.rs wants ≥ 99 %).
+    let mut features: Vec<_> = memory.samples().iter().map(|s| s.features).collect();
+    let replay_states = features.len();
+    let case = state.options.case()?;
+    features.extend(weights_io::recorded_features(case, 20, 7000));
     let calib = weights_io::calibrate(weights, &features);
     let bytes = weights_io::to_safetensors(weights, &calib)?;
     std::fs::write(dir.network(), bytes).map_err(|e| e.to_string())?;
@@ -550,7 +557,10 @@ fn export(
         cpus: std::thread::available_parallelism().map_or(1, |n| n.get()),
         source_commit: weights_io::source_commit(),
         last_evaluation: state.last_evaluation.clone(),
-        calibration: format!("{} replay-memory states of the run", features.len()),
+        calibration: format!(
+            "{replay_states} replay-memory states of the run + {} states of 20 IDM/MOBIL episodes, seed 7000",
+            features.len() - replay_states
+        ),
     };
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     dir.write("summary.json", &(json + "\n"))
