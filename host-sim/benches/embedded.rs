@@ -3,12 +3,11 @@
 //! each scene class of `zerodrive_sim::worst_case`. Results: BENCHMARKS.md.
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
-use zerodrive_core::belief::PaperFilter;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::NetworkI8;
-use zerodrive_core::search::{Budget, NoClock, Node, Planner, SearchConfig};
+use zerodrive_core::search::{Budget, NoClock, SearchConfig};
 use zerodrive_core::{Case, GenerativeModel};
-use zerodrive_sim::agents::BoxedFilter;
+use zerodrive_sim::agents::pf_planner;
 use zerodrive_sim::worst_case::constructed;
 
 fn worst_case_steps(c: &mut Criterion) {
@@ -18,10 +17,7 @@ fn worst_case_steps(c: &mut Criterion) {
     let mut group = c.benchmark_group("worst-case step n=2000 int8");
     group.sample_size(10);
     for tc in constructed(case) {
-        let storage = vec![Node::EMPTY; 2001].into_boxed_slice();
-        let mut planner = Planner::with_storage(storage, SearchConfig::MCTS_NN, 1)
-            .unwrap()
-            .with_belief(BoxedFilter(Box::new(PaperFilter::new())));
+        let mut planner = pf_planner(SearchConfig::MCTS_NN, 2000, 1).unwrap();
         let (history, last) = tc.steps.split_at(tc.steps.len() - 1);
         planner.reseed_all(1);
         for s in history {

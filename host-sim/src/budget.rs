@@ -19,15 +19,14 @@ use std::cell::RefCell;
 use std::time::Instant;
 
 use serde::Serialize;
-use zerodrive_core::belief::PaperFilter;
 use zerodrive_core::network::NetworkF32;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::NetworkI8;
 use zerodrive_core::scene::Scene;
-use zerodrive_core::search::{Budget, Clock, Evaluator, Node, Planner, SearchConfig};
+use zerodrive_core::search::{Budget, Clock, Evaluator, SearchConfig};
 use zerodrive_core::{Case, GenerativeModel};
 
-use crate::agents::{BoxedFilter, NetKind};
+use crate::agents::{NetKind, pf_planner};
 use crate::worst_case::{TimingCase, constructed, recorded};
 
 /// Nanoseconds since the clock was made.
@@ -179,10 +178,8 @@ fn time_case<E: Evaluator<Scene>>(
     ev: &mut E,
     out: &mut Samples,
 ) -> Result<(), String> {
-    let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
-    let mut planner = Planner::with_storage(storage, SearchConfig::MCTS_NN, 1)
-        .map_err(|e| e.to_string())?
-        .with_belief(BoxedFilter(Box::new(PaperFilter::new())));
+    let mut planner =
+        pf_planner(SearchConfig::MCTS_NN, iterations, 1).map_err(|e| e.to_string())?;
     planner.reseed_all(1);
     let clock = HostClock::new();
     let (mut step_max, mut belief_max) = (0.0f64, 0.0f64);

@@ -21,10 +21,10 @@ use zerodrive_core::network::NetworkWeights;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::{NetworkI8, QuantizedNetwork};
 use zerodrive_core::scene::Scene;
-use zerodrive_core::search::{Budget, NoClock, Node, PaperPlanner, Planner, SearchConfig};
+use zerodrive_core::search::{Budget, NoClock, Node, PaperPlanner, SearchConfig};
 use zerodrive_core::{Case, GenerativeModel};
 
-use crate::agents::BoxedFilter;
+use crate::agents::pf_planner;
 use crate::worst_case::constructed;
 
 /// What `zerodrive footprint` reports (bytes).
@@ -142,10 +142,7 @@ pub fn probe_stack(pad_frames: usize) -> Result<(), String> {
         .map(|c| c.steps)
         .ok_or("no full-sensor-range case")?;
     // Built here, on the main thread, and moved into the probe as boxes.
-    let storage = vec![Node::EMPTY; 2001].into_boxed_slice();
-    let mut planner = Planner::with_storage(storage, SearchConfig::MCTS_NN, 1)
-        .map_err(|e| e.to_string())?
-        .with_belief(BoxedFilter(Box::new(PaperFilter::new())));
+    let mut planner = pf_planner(SearchConfig::MCTS_NN, 2000, 1).map_err(|e| e.to_string())?;
     let worker = std::thread::Builder::new()
         .stack_size(PROBE_STACK)
         .spawn(move || -> Result<(u32, usize), String> {

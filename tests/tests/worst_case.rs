@@ -5,25 +5,16 @@
 
 use std::cell::Cell;
 
-use zerodrive_core::belief::PaperFilter;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::NetworkI8;
 use zerodrive_core::search::mcts::MAX_DEPTH;
-use zerodrive_core::search::{
-    Budget, Clock, NoClock, Node, Planner, SearchConfig, UniformEvaluator,
-};
+use zerodrive_core::search::{Budget, Clock, NoClock, SearchConfig, UniformEvaluator};
 use zerodrive_core::{Case, GenerativeModel};
-use zerodrive_sim::agents::BoxedFilter;
+use zerodrive_sim::agents::{PfPlanner, pf_planner};
 use zerodrive_sim::worst_case::{TimingCase, constructed, recorded};
 
-fn planner(
-    config: SearchConfig,
-    n: u32,
-) -> Planner<Box<[Node<zerodrive_core::scene::Scene>]>, BoxedFilter> {
-    let storage = vec![Node::EMPTY; n as usize + 1].into_boxed_slice();
-    Planner::with_storage(storage, config, 3)
-        .unwrap()
-        .with_belief(BoxedFilter(Box::new(PaperFilter::new())))
+fn planner(config: SearchConfig, n: u32) -> PfPlanner {
+    pf_planner(config, n, 3).unwrap()
 }
 
 fn cases(case: Case) -> Vec<TimingCase> {

@@ -8,7 +8,10 @@ mod rule_based;
 mod search;
 
 pub use rule_based::RuleBased;
-pub use search::{BeliefMode, BoxedFilter, Net, NetEvaluator, RootRecord, SearchAgent};
+pub use search::{
+    BeliefMode, BoxedFilter, Net, NetEvaluator, PfPlanner, RootRecord, SearchAgent,
+    fallback_action, pf_planner,
+};
 use zerodrive_core::Case;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::QuantizedNetwork;

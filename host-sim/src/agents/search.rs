@@ -74,6 +74,27 @@ impl Belief for BoxedFilter {
     }
 }
 
+/// The host's planner with the particle filter: a heap tree of `iterations + 1` nodes (each
+/// iteration adds at most one) and the paper's filter on the heap.
+pub type PfPlanner = Planner<Box<[Node<Scene>]>, BoxedFilter>;
+
+/// A [`PfPlanner`] for `iterations` per decision with `config` and `seed`.
+pub fn pf_planner(config: SearchConfig, iterations: u32, seed: u64) -> Result<PfPlanner, Error> {
+    let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
+    Ok(Planner::with_storage(storage, config, seed)?
+        .with_belief(BoxedFilter(Box::new(PaperFilter::new()))))
+}
+
+/// What to do when the planner refused or chose an action pruned in the true state: keep the ACC,
+/// or continue the lane change.
+pub fn fallback_action(legal: ActionMask) -> Action {
+    if legal.contains(Action::Keep) {
+        Action::Keep
+    } else {
+        legal.iter().next().unwrap_or(Action::Keep)
+    }
+}
+
 /// Which evaluator guides the search.
 #[derive(Clone, Debug)]
 pub enum Net {
@@ -138,7 +159,7 @@ impl Net {
 
 /// An agent that decides by tree search.
 pub struct SearchAgent {
-    planner: Planner<Box<[Node<Scene>]>, BoxedFilter>,
+    planner: PfPlanner,
     net: Net,
     iterations: u32,
     mode: BeliefMode,
@@ -150,9 +171,8 @@ impl SearchAgent {
     /// `iterations + 1` nodes (each iteration adds at most one).
     pub fn new(config: SearchConfig, iterations: u32, mode: BeliefMode, net: Net) -> Self {
         let iterations = iterations.max(1);
-        let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
-        let planner = match Planner::with_storage(storage, config, 0) {
-            Ok(p) => p.with_belief(BoxedFilter(Box::new(PaperFilter::new()))),
+        let planner = match pf_planner(config, iterations, 0) {
+            Ok(p) => p,
             // The configs passed here are the core's validated constants.
             Err(e) => panic!("invalid search configuration: {e}"),
         };
@@ -191,7 +211,7 @@ impl SearchAgent {
     }
 
     fn decide_with<E: Evaluator<Scene>>(
-        planner: &mut Planner<Box<[Node<Scene>]>, BoxedFilter>,
+        planner: &mut PfPlanner,
         mode: BeliefMode,
         iterations: u32,
         input: &AgentInput<'_>,
@@ -241,11 +261,7 @@ impl Agent for SearchAgent {
             // action pruned in the true state (the belief's drivers differ), keep the ACC or
             // continue the lane change.
             _ => {
-                let a = if input.legal.contains(Action::Keep) {
-                    Action::Keep
-                } else {
-                    input.legal.iter().next().unwrap_or(Action::Keep)
-                };
+                let a = fallback_action(input.legal);
                 let mut policy = [0.0; Action::COUNT];
                 policy[a.index()] = 1.0;
                 let (params, case) = (input.model.params(), input.model.case());

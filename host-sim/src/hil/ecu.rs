@@ -9,17 +9,15 @@
 use std::io::{BufReader, BufWriter, Read, Write};
 
 use serde::{Deserialize, Serialize};
-use zerodrive_core::belief::PaperFilter;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::QuantizedNetwork;
-use zerodrive_core::scene::Scene;
-use zerodrive_core::search::{Budget, NoClock, Node, Planner, SearchConfig, UniformEvaluator};
+use zerodrive_core::search::{Budget, NoClock, SearchConfig, UniformEvaluator};
 use zerodrive_core::{Case, GenerativeModel};
 
 use super::log::{
     LogError, LogHeader, LoggedDecision, LoggedEgo, LoggedVehicle, read_frame, write_frame,
 };
-use crate::agents::{BoxedFilter, Net};
+use crate::agents::{Net, PfPlanner, pf_planner};
 
 /// A bench → ECU message.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,7 +50,7 @@ pub enum Response {
 
 /// The planner of one configuration: belief + search, deciding from observations only.
 pub struct EcuPlanner {
-    planner: Planner<Box<[Node<Scene>]>, BoxedFilter>,
+    planner: PfPlanner,
     net: Net,
     model: GenerativeModel,
     iterations: u32,
@@ -84,10 +82,7 @@ impl EcuPlanner {
             ),
             (a, n) => return Err(format!("no planner for agent {a:?} with net {n:?}")),
         };
-        let storage = vec![Node::EMPTY; h.iterations as usize + 1].into_boxed_slice();
-        let planner = Planner::with_storage(storage, config, 0)
-            .map_err(|e| e.to_string())?
-            .with_belief(BoxedFilter(Box::new(PaperFilter::new())));
+        let planner = pf_planner(config, h.iterations, 0).map_err(|e| e.to_string())?;
         Ok(Self {
             planner,
             net,
@@ -107,17 +102,7 @@ impl EcuPlanner {
         ego: &LoggedEgo,
         vehicles: &[LoggedVehicle],
     ) -> Result<LoggedDecision, String> {
-        let frame = super::log::LogFrame {
-            episode: 0,
-            step: 0,
-            planner_seed: 0,
-            ego: *ego,
-            vehicles: vehicles.to_vec(),
-            decision: Err(String::new()),
-            applied_action: 0,
-            planner_ns: 0,
-        };
-        let obs = frame.observation().map_err(|e| e.to_string())?;
+        let obs = super::log::observation(ego, vehicles).map_err(|e| e.to_string())?;
         self.planner
             .observe(&obs, &self.model)
             .map_err(|e| e.to_string())?;

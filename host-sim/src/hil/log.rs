@@ -126,32 +126,38 @@ pub struct LogFrame {
     pub planner_ns: u64,
 }
 
+/// The observation as the core takes it, from its recorded fields.
+pub fn observation(
+    e: &LoggedEgo,
+    vehicles: &[LoggedVehicle],
+) -> Result<Observation, zerodrive_core::Error> {
+    let ego = VehicleState {
+        x: e.x,
+        v: e.v,
+        half_lane: e.half_lane,
+        lane_change: e.lane_change,
+    };
+    let acc = AccState {
+        v_set: e.v_set,
+        t_set: e.t_set,
+    };
+    let vehicles: Vec<ObservedVehicle> = vehicles
+        .iter()
+        .map(|v| ObservedVehicle {
+            id: v.id,
+            x: v.x,
+            y: v.y,
+            vx: v.vx,
+            vy: v.vy,
+        })
+        .collect();
+    Observation::new(ego, acc, &vehicles)
+}
+
 impl LogFrame {
     /// The observation as the core takes it.
     pub fn observation(&self) -> Result<Observation, zerodrive_core::Error> {
-        let e = &self.ego;
-        let ego = VehicleState {
-            x: e.x,
-            v: e.v,
-            half_lane: e.half_lane,
-            lane_change: e.lane_change,
-        };
-        let acc = AccState {
-            v_set: e.v_set,
-            t_set: e.t_set,
-        };
-        let vehicles: Vec<ObservedVehicle> = self
-            .vehicles
-            .iter()
-            .map(|v| ObservedVehicle {
-                id: v.id,
-                x: v.x,
-                y: v.y,
-                vx: v.vx,
-                vy: v.vy,
-            })
-            .collect();
-        Observation::new(ego, acc, &vehicles)
+        observation(&self.ego, &self.vehicles)
     }
 
     /// The observation's fields as recorded.

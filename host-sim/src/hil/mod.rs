@@ -24,7 +24,7 @@ use serde::Serialize;
 use zerodrive_core::rng::splitmix64;
 use zerodrive_core::{Action, Case, GenerativeModel};
 
-use crate::agents::{Agent, AgentInput};
+use crate::agents::{Agent, AgentInput, fallback_action};
 use crate::budget::Spread;
 use crate::episode::run_episode;
 use crate::seeds::{Stream, episode_seed};
@@ -64,14 +64,8 @@ impl Agent for Recorder {
             .ok()
             .and_then(|d| Action::from_index(d.action as usize))
             .filter(|a| input.legal.contains(*a));
-        // The same fallback as the search agent: keep, or continue the lane change.
-        let applied = decided.unwrap_or_else(|| {
-            if input.legal.contains(Action::Keep) {
-                Action::Keep
-            } else {
-                input.legal.iter().next().unwrap_or(Action::Keep)
-            }
-        });
+        // The same fallback as the search agent.
+        let applied = decided.unwrap_or_else(|| fallback_action(input.legal));
         self.frames.push(LogFrame {
             episode: self.episode,
             step: self.step,
