@@ -67,6 +67,11 @@ pub struct Summary {
     /// Exit case: mean time to the exit over the successful episodes (s); `null` if none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mean_exit_time_s: Option<Option<f64>>,
+    /// Exit case: the episodes (indices into the seed's set) that did not reach the exit in
+    /// lane 0 — so a failure can be rendered (`zerodrive render --episode`) and compared across
+    /// agents.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed_episodes: Option<Vec<u32>>,
 }
 
 fn mean_stderr(xs: &[f64]) -> (f64, f64) {
@@ -128,6 +133,13 @@ pub fn summarise(
         success_rate: exit.then(|| successes.len() as f64 / results.len().max(1) as f64),
         mean_exit_time_s: exit.then(|| {
             (!successes.is_empty()).then(|| successes.iter().sum::<f64>() / successes.len() as f64)
+        }),
+        failed_episodes: exit.then(|| {
+            (0u32..)
+                .zip(results)
+                .filter(|(_, r)| !r.success)
+                .map(|(i, _)| i)
+                .collect()
         }),
     }
 }
@@ -231,6 +243,10 @@ impl Summary {
                 "mean exit time (s)",
                 t.map_or("–".into(), |t| format!("{t:.2}")),
             );
+        }
+        if let Some(f) = self.failed_episodes.as_ref().filter(|f| !f.is_empty()) {
+            let list: Vec<String> = f.iter().map(u32::to_string).collect();
+            row("failed episodes", list.join(" "));
         }
         s
     }

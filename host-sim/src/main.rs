@@ -159,6 +159,34 @@ enum Command {
         /// The weights folder.
         #[arg(long, default_value = "weights")]
         weights: PathBuf,
+        /// Export the network the run saved at this evaluation (`network-<samples>.safetensors`)
+        /// instead of its last one — e.g. the one `zerodrive select` chose.
+        #[arg(long)]
+        snapshot: Option<u64>,
+    },
+    /// Evaluate a run's saved networks on validation episodes (never the evaluation episodes) and
+    /// choose the best: exit success then reward per step, or reward per step (continuous).
+    /// Writes `<run>/selection.json`, which `export --snapshot` records in the manifest.
+    #[cfg(feature = "train")]
+    Select {
+        /// The run folder (`zerodrive train --out`), finished.
+        #[arg(long)]
+        run: PathBuf,
+        /// Consider snapshots taken at this many samples or more.
+        #[arg(long, default_value_t = 100_000)]
+        from: u64,
+        /// Validation episodes per snapshot.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        /// Validation seed.
+        #[arg(long, default_value_t = zerodrive_sim::training::select::VALIDATION_SEED)]
+        seed: u64,
+        /// Threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Print the selection as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
     },
     /// Write deterministically initialised (untrained) weights for both cases, with int8
     /// calibration on recorded IDM/MOBIL states, and their manifest.
@@ -498,6 +526,7 @@ fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<()
             source_commit: weights_io::source_commit(),
             command: format!("zerodrive init-weights --out {} --seed {seed} --calibration-episodes {calibration_episodes}", out.display()),
             evaluation: None,
+            selection: None,
         });
     }
     let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
@@ -638,8 +667,36 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         #[cfg(feature = "train")]
-        Command::Export { run, weights } => {
-            zerodrive_sim::training::export_to_weights(&run, &weights)
+        Command::Export {
+            run,
+            weights,
+            snapshot,
+        } => zerodrive_sim::training::export_to_weights(&run, &weights, snapshot),
+        #[cfg(feature = "train")]
+        Command::Select {
+            run,
+            from,
+            episodes,
+            seed,
+            workers,
+            json,
+        } => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(workers.unwrap_or(0))
+                .build()
+                .map_err(|e| e.to_string())?;
+            let sel = pool
+                .install(|| zerodrive_sim::training::select::select(&run, from, episodes, seed))?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&sel).map_err(|e| e.to_string())?
+                );
+            } else {
+                print!("{}", sel.table());
+                println!("chosen: network-{}.safetensors", sel.chosen);
+            }
+            Ok(())
         }
         Command::InitWeights {
             out,

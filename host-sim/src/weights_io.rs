@@ -268,6 +268,10 @@ pub struct ManifestEntry {
     pub command: String,
     /// Evaluation summary, once there is one.
     pub evaluation: Option<serde_json::Value>,
+    /// Why this network of its run was shipped, when it is not the run's last one (the run's
+    /// `selection.json`, from validation episodes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub selection: Option<serde_json::Value>,
 }
 
 /// The current git commit, or "unknown".

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::{Case, GenerativeModel};
 use zerodrive_sim::seeds::episode_seed;
-use zerodrive_sim::training::{self, TrainOptions, selfplay, training_seed};
+use zerodrive_sim::training::{self, TrainOptions, select, selfplay, training_seed};
 use zerodrive_sim::weights_io;
 
 fn tiny(samples: u64) -> TrainOptions {
@@ -133,13 +133,70 @@ fn resume_equals_uninterrupted_and_export_round_trips() {
     // Export into a weights folder: file and manifest entry.
     let weights_dir = scratch("weights");
     std::fs::create_dir_all(&weights_dir).unwrap();
-    training::export_to_weights(&a, &weights_dir).unwrap();
+    training::export_to_weights(&a, &weights_dir, None).unwrap();
     let (w2, _) = weights_io::read(&weights_dir.join("exit.safetensors")).unwrap();
     assert_eq!(w2, w);
     let manifest = std::fs::read_to_string(weights_dir.join("manifest.json")).unwrap();
     let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap();
     assert_eq!(manifest[0]["status"], "trained");
     assert_eq!(manifest[0]["training_samples"], st.samples);
+    assert!(manifest[0].get("selection").is_none());
+
+    // Snapshots at every evaluation; selection on validation episodes, then export of the choice.
+    let snaps = select::snapshots(&a).unwrap();
+    assert_eq!(snaps.len(), 3, "{snaps:?}");
+    assert_eq!(snaps[0], 0);
+    assert_eq!(*snaps.last().unwrap(), st.samples);
+    let (w_last, _) = weights_io::read(&select::snapshot_path(&a, st.samples)).unwrap();
+    assert_eq!(
+        w_last, full.weights,
+        "the last snapshot is the final network"
+    );
+    let sel = select::select(&a, 1, 2, select::VALIDATION_SEED).unwrap();
+    assert_eq!(sel.candidates.len(), 2, "snapshot 0 is below --from");
+    let best = sel
+        .candidates
+        .iter()
+        .map(|c| c.score)
+        .fold(None, |b: Option<select::Score>, s| match b {
+            Some(b) if b > s => Some(b),
+            _ => Some(s),
+        })
+        .unwrap();
+    let chosen = sel
+        .candidates
+        .iter()
+        .find(|c| c.samples == sel.chosen)
+        .unwrap();
+    assert_eq!(chosen.score, best);
+    assert!(
+        sel.candidates
+            .iter()
+            .all(|c| c.validation.seed == select::VALIDATION_SEED)
+    );
+    training::export_to_weights(&a, &weights_dir, Some(sel.chosen)).unwrap();
+    let (w3, c3) = weights_io::read(&weights_dir.join("exit.safetensors")).unwrap();
+    let (w_snap, c_snap) = weights_io::read(&select::snapshot_path(&a, sel.chosen)).unwrap();
+    assert_eq!(w3, w_snap);
+    for (wide, narrow) in c3.ranges.iter().zip(c_snap.ranges.iter()) {
+        assert!(wide[0] <= narrow[0] && wide[1] >= narrow[1]);
+    }
+    let manifest = std::fs::read_to_string(weights_dir.join("manifest.json")).unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap();
+    assert_eq!(manifest[0]["training_samples"], sel.chosen);
+    assert_eq!(manifest[0]["selection"]["chosen"], sel.chosen);
+    assert!(
+        manifest[0]["command"]
+            .as_str()
+            .unwrap()
+            .contains(&format!("--snapshot {}", sel.chosen))
+    );
+    // Bad input: no such snapshot, nothing in range, zero episodes.
+    let e = training::export_to_weights(&a, &weights_dir, Some(7)).unwrap_err();
+    assert!(e.contains("network-7"), "{e}");
+    let e = select::select(&a, st.samples + 1, 2, 8000).unwrap_err();
+    assert!(e.contains("no network-"), "{e}");
+    assert!(select::select(&a, 0, 0, 8000).is_err());
     for d in [a, b, weights_dir] {
         let _ = std::fs::remove_dir_all(d);
     }

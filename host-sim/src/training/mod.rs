@@ -36,6 +36,7 @@
 
 pub mod checkpoint;
 pub mod replay;
+pub mod select;
 pub mod selfplay;
 pub mod targets;
 
@@ -46,7 +47,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use zerodrive_core::network::NetworkWeights;
+use zerodrive_core::network::{ActivationRanges, NetworkWeights};
 use zerodrive_core::rng::splitmix64;
 use zerodrive_core::search::SearchConfig;
 use zerodrive_core::{Case, GenerativeModel, Rng};
@@ -384,15 +385,8 @@ pub fn run(
             }
             // Keep the evaluated network, so a checkpoint can be chosen later on validation
             // seeds (never on these evaluation results).
-            let mut features: Vec<_> = memory.samples().iter().map(|s| s.features).collect();
-            if features.is_empty() {
-                // Nothing played yet: calibrate on the recorded IDM/MOBIL states instead.
-                features = weights_io::recorded_features(case, 20, 7000);
-            }
-            let calib = weights_io::calibrate(&w, &features);
-            let snapshot = run_dir
-                .0
-                .join(format!("network-{}.safetensors", state.samples));
+            let (calib, _) = calibration(&w, &memory, case);
+            let snapshot = select::snapshot_path(&run_dir.0, state.samples);
             std::fs::write(&snapshot, weights_io::to_safetensors(&w, &calib)?)
                 .map_err(|e| format!("cannot write {}: {e}", snapshot.display()))?;
             bar.set_message(last_eval_message(&summaries));
@@ -528,23 +522,66 @@ pub struct RunSummary {
     pub calibration: String,
 }
 
-/// Writes the run's network (weights + int8 ranges calibrated on the replay memory's states) and
-/// its summary.
+/// The int8 activation ranges of `weights` — the same for the exported network and every
+/// snapshot — and what they were calibrated on.
+///
+/// The ranges cover the states the agent visits *and* IDM/MOBIL's (20 episodes of the calibration
+/// seeds 7000+): calibrated on the replay memory alone, the trained continuous network clipped
+/// activations on states it rarely visits and its int8 argmax agreed with f32 on only 98.95 % of
+/// recorded IDM/MOBIL states. The ranges are per-point minima and maxima, so they are the union of
+/// the two sets' ranges ([`merge_ranges`]).
+fn calibration(
+    weights: &NetworkWeights,
+    memory: &ReplayMemory,
+    case: Case,
+) -> (ActivationRanges, String) {
+    let mut features: Vec<_> = memory.samples().iter().map(|s| s.features).collect();
+    let replay_states = features.len();
+    features.extend(weights_io::recorded_features(case, 20, 7000));
+    let text = format!(
+        "{replay_states} replay-memory states of the run + {} states of 20 IDM/MOBIL episodes, seed 7000",
+        features.len() - replay_states
+    );
+    (weights_io::calibrate(weights, &features), text)
+}
+
+/// The commands after `train` that made an exported file.
+fn export_commands(
+    run_dir: &Path,
+    snapshot: Option<u64>,
+    selection: Option<&serde_json::Value>,
+) -> String {
+    let run = run_dir.display();
+    match (snapshot, selection) {
+        (None, _) => format!("; zerodrive export --run {run}"),
+        (Some(n), None) => format!("; zerodrive export --run {run} --snapshot {n}"),
+        (Some(n), Some(sel)) => format!(
+            "; zerodrive select --run {run} --from {} --episodes {} --seed {}; \
+             zerodrive export --run {run} --snapshot {n}",
+            sel["from_samples"], sel["episodes"], sel["seed"]
+        ),
+    }
+}
+
+/// The union of two sets of activation ranges: what calibrating on both sets of states gives.
+pub fn merge_ranges(a: &ActivationRanges, b: &ActivationRanges) -> ActivationRanges {
+    let mut out = *a;
+    for (o, r) in out.ranges.iter_mut().zip(b.ranges.iter()) {
+        o[0] = o[0].min(r[0]);
+        o[1] = o[1].max(r[1]);
+    }
+    out
+}
+
+/// Writes the run's network (weights + int8 ranges, [`calibration`]) and its summary.
 fn export(
     dir: &RunDir,
     state: &RunState,
     weights: &NetworkWeights,
     memory: &ReplayMemory,
 ) -> Result<(), String> {
-    // The ranges cover the states the agent visits *and* IDM/MOBIL's (20 episodes of the
-    // calibration seeds 7000+): calibrated on the replay memory alone, the trained continuous
-    // network clipped activations on states it rarely visits and its int8 argmax agreed with f32
-    // on only 98.95 % of recorded IDM/MOBIL states (tests/tests/weights.rs wants ≥ 99 %).
-    let mut features: Vec<_> = memory.samples().iter().map(|s| s.features).collect();
-    let replay_states = features.len();
     let case = state.options.case()?;
-    features.extend(weights_io::recorded_features(case, 20, 7000));
-    let calib = weights_io::calibrate(weights, &features);
+    let (calib, calibration) = calibration(weights, memory, case);
     let bytes = weights_io::to_safetensors(weights, &calib)?;
     std::fs::write(dir.network(), bytes).map_err(|e| e.to_string())?;
     let summary = RunSummary {
@@ -557,29 +594,77 @@ fn export(
         cpus: std::thread::available_parallelism().map_or(1, |n| n.get()),
         source_commit: weights_io::source_commit(),
         last_evaluation: state.last_evaluation.clone(),
-        calibration: format!(
-            "{replay_states} replay-memory states of the run + {} states of 20 IDM/MOBIL episodes, seed 7000",
-            features.len() - replay_states
-        ),
+        calibration,
     };
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     dir.write("summary.json", &(json + "\n"))
 }
 
-/// Copies the network of the run in `run_dir` to `weights_dir/<case>.safetensors` (checked by the
+/// Copies a network of the run in `run_dir` to `weights_dir/<case>.safetensors` (checked by the
 /// same parser as the build) and replaces that case's entry of `weights_dir/manifest.json` with
 /// the run's provenance.
-pub fn export_to_weights(run_dir: &Path, weights_dir: &Path) -> Result<(), String> {
+///
+/// `snapshot: None` copies the run's last network. `Some(samples)` copies the snapshot taken at
+/// that evaluation instead, with its int8 ranges widened to include the recorded IDM/MOBIL states
+/// ([`calibration`]; snapshots written before that rule have replay-memory ranges only, and the
+/// union makes them equal to what the rule gives); the manifest then records that snapshot's
+/// samples, wall time and evaluation rows, and the run's `selection.json` when it chose it.
+pub fn export_to_weights(
+    run_dir: &Path,
+    weights_dir: &Path,
+    snapshot: Option<u64>,
+) -> Result<(), String> {
     let dir = RunDir(run_dir.to_path_buf());
-    let text = std::fs::read_to_string(dir.summary())
-        .map_err(|e| format!("cannot read {}: {e}", dir.summary().display()))?;
-    let summary: RunSummary =
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", dir.summary().display()))?;
+    let summary = select::run_summary(run_dir)?;
     let case = summary.options.case()?;
-    let bytes = std::fs::read(dir.network())
-        .map_err(|e| format!("cannot read {}: {e}", dir.network().display()))?;
-    weights_io::from_safetensors(&bytes)
-        .map_err(|e| format!("{}: {e}", dir.network().display()))?;
+    let (bytes, samples, calibration, evaluation, selection) = match snapshot {
+        None => {
+            let bytes = std::fs::read(dir.network())
+                .map_err(|e| format!("cannot read {}: {e}", dir.network().display()))?;
+            weights_io::from_safetensors(&bytes)
+                .map_err(|e| format!("{}: {e}", dir.network().display()))?;
+            let evaluation = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
+            let calibration = summary.calibration.clone();
+            (bytes, summary.samples, calibration, evaluation, None)
+        }
+        Some(n) => {
+            let path = select::snapshot_path(run_dir, n);
+            let (w, ranges) = weights_io::read(&path)?;
+            let recorded = weights_io::recorded_features(case, 20, 7000);
+            let calib = merge_ranges(&ranges, &weights_io::calibrate(&w, &recorded));
+            let bytes = weights_io::to_safetensors(&w, &calib)?;
+            let csv = std::fs::read_to_string(run_dir.join("evaluations.csv")).map_err(|e| {
+                format!(
+                    "cannot read {}: {e}",
+                    run_dir.join("evaluations.csv").display()
+                )
+            })?;
+            let rows: Vec<&str> = csv
+                .lines()
+                .filter(|l| l.split(',').next() == Some(&n.to_string()))
+                .collect();
+            let wall_s: Option<f64> = rows
+                .first()
+                .and_then(|l| l.split(',').nth(2))
+                .and_then(|w| w.parse().ok());
+            let evaluation = serde_json::json!({
+                "snapshot_samples": n,
+                "wall_s_to_snapshot": wall_s,
+                "evaluations_csv_header": EVALUATIONS_HEADER.trim_end(),
+                "evaluations_csv_rows": rows,
+                "run": summary,
+            });
+            let selection = select::stored(run_dir)
+                .filter(|s| s.chosen == n)
+                .map(|s| serde_json::to_value(s).map_err(|e| e.to_string()))
+                .transpose()?;
+            let calibration =
+                "the replay memory at the snapshot + 20 IDM/MOBIL episodes, seed 7000 \
+                               (snapshot ranges ∪ recorded ranges)"
+                    .to_string();
+            (bytes, n, calibration, evaluation, selection)
+        }
+    };
     let file = format!("{}.safetensors", case.name());
     std::fs::write(weights_dir.join(&file), &bytes)
         .map_err(|e| format!("cannot write {file}: {e}"))?;
@@ -594,13 +679,13 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path) -> Result<(), Strin
         case: case.name().into(),
         file,
         status: "trained".into(),
-        training_samples: summary.samples,
+        training_samples: samples,
         seed: o.seed,
-        calibration: summary.calibration.clone(),
+        calibration,
         source_commit: summary.source_commit.clone(),
         command: format!(
             "zerodrive train --case {} --out {} --samples {} --seed {} --iterations {} \
-             --eval-every {} --eval-episodes {} --eval-beliefs {}; zerodrive export --run {}",
+             --eval-every {} --eval-episodes {} --eval-beliefs {}{}",
             o.case,
             run_dir.display(),
             o.samples,
@@ -609,9 +694,10 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path) -> Result<(), Strin
             o.eval_every,
             o.eval_episodes,
             o.eval_beliefs.join(","),
-            run_dir.display()
+            export_commands(run_dir, snapshot, selection.as_ref()),
         ),
-        evaluation: Some(serde_json::to_value(&summary).map_err(|e| e.to_string())?),
+        evaluation: Some(evaluation),
+        selection,
     };
     manifest.push(serde_json::to_value(entry).map_err(|e| e.to_string())?);
     manifest.sort_by_key(|e| e["case"].as_str().unwrap_or_default().to_string());
