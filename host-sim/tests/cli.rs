@@ -50,6 +50,30 @@ fn eval_json_has_the_documented_fields_and_repeats_bit_for_bit() {
     }
     assert_eq!(v["episodes"], 8);
     assert_eq!(v["case"], "exit");
+    // The failed episodes are exactly the ones the success rate leaves out.
+    let failed = v["failed_episodes"].as_array().unwrap();
+    let rate = v["success_rate"].as_f64().unwrap();
+    assert_eq!(failed.len(), ((1.0 - rate) * 8.0).round() as usize);
+    assert!(failed.iter().all(|i| i.as_u64().unwrap() < 8));
+}
+
+#[cfg(feature = "train")]
+#[test]
+fn select_and_export_refuse_missing_runs_and_snapshots() {
+    let dir = std::env::temp_dir().join(format!("zerodrive-cli-select-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = dir.to_str().unwrap();
+    for args in [
+        vec!["select", "--run", run],
+        vec!["select", "--run", run, "--episodes", "0"],
+        vec!["export", "--run", run, "--snapshot", "20000"],
+        vec!["export", "--run", run, "--snapshot", "many"],
+    ] {
+        let out = zerodrive(&args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("error"), "{args:?}: {err}");
+    }
 }
 
 #[test]
