@@ -81,11 +81,16 @@ impl Selection {
             self.case, self.seed, self.episodes, self.iterations
         );
         for c in &self.candidates {
+            // The continuous case has no exit to reach: no success column to speak of.
+            let success = c
+                .validation
+                .success_rate
+                .map_or("–".to_string(), |r| format!("{:.0} %", r * 100.0));
             out += &format!(
-                "{} {:>7}  {:>6.0} %  {:.4}\n",
+                "{} {:>7}  {:>8}  {:.4}\n",
                 if c.samples == self.chosen { '*' } else { ' ' },
                 c.samples,
-                c.score.success_rate * 100.0,
+                success,
                 c.score.reward_per_step
             );
         }
