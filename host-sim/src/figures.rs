@@ -3,7 +3,8 @@
 //!
 //! Inputs, all produced by commands in the repository:
 //! - a run folder of `zerodrive train` (`summary.json` names its case; `evaluations.csv` holds
-//!   the evaluations during training; `network.safetensors` the final network);
+//!   the evaluations during training; the value map draws the snapshot its `selection.json`
+//!   chose — the shipped network — or else `network.safetensors`, the final one);
 //! - `results/baselines/<case>-<agent>.json` (`scripts/baselines.sh`), the reference lines;
 //! - `results/mcts-<case>-omniscient-n2000.json` (`scripts/eval-belief.sh`), standard MCTS;
 //! - `results/sweep/<case>-<agent>-n<n>.json` (`scripts/sweep.sh`), performance against `n`.
@@ -445,12 +446,16 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     };
                     written.extend(save_chart(out, "exit-time", &chart, png)?);
                 }
-                let weights = run.join("network.safetensors");
+                // The network that was shipped: the snapshot `zerodrive select` chose, if any.
+                let (weights, samples) = match crate::training::select::stored(run) {
+                    Some(sel) => (
+                        crate::training::select::snapshot_path(run, sel.chosen),
+                        sel.chosen,
+                    ),
+                    None => (run.join("network.safetensors"), summary.samples),
+                };
                 let (w, _) = crate::weights_io::read(&weights)?;
-                let title = format!(
-                    "Exit case: learned V on an empty road ({} samples)",
-                    summary.samples
-                );
+                let title = format!("Exit case: learned V on an empty road ({samples} samples)");
                 let svg = out.join("exit-value-map.svg");
                 value_map(
                     SVGBackend::new(&svg, (900, 360)).into_drawing_area(),

@@ -193,7 +193,7 @@ pub fn select(
 }
 
 /// The selection stored in the run folder, if any.
-pub(super) fn stored(run_dir: &Path) -> Option<Selection> {
+pub fn stored(run_dir: &Path) -> Option<Selection> {
     let text = std::fs::read_to_string(run_dir.join("selection.json")).ok()?;
     serde_json::from_str(&text).ok()
 }
