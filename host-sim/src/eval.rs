@@ -72,6 +72,11 @@ pub struct Summary {
     /// agents.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failed_episodes: Option<Vec<u32>>,
+    /// Each episode's mean ego speed (m/s), in episode order: two agents run on the same seed
+    /// face the same episodes, so their difference can be taken episode by episode (a paired
+    /// comparison resolves far smaller differences than the two means' standard errors).
+    #[serde(default)]
+    pub episode_mean_speeds: Vec<f64>,
 }
 
 fn mean_stderr(xs: &[f64]) -> (f64, f64) {
@@ -134,6 +139,7 @@ pub fn summarise(
         mean_exit_time_s: exit.then(|| {
             (!successes.is_empty()).then(|| successes.iter().sum::<f64>() / successes.len() as f64)
         }),
+        episode_mean_speeds: speeds.clone(),
         failed_episodes: exit.then(|| {
             (0u32..)
                 .zip(results)
@@ -249,5 +255,98 @@ impl Summary {
             row("failed episodes", list.join(" "));
         }
         s
+    }
+}
+
+/// Two evaluations of the same episodes compared episode by episode ([`paired`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Paired {
+    /// Episodes compared.
+    pub episodes: usize,
+    /// Mean over episodes of (a's mean speed − b's) (m/s).
+    pub mean_speed_difference: f64,
+    /// Standard error of that mean: the paired one, from the per-episode differences.
+    pub mean_speed_difference_stderr: f64,
+    /// Episodes in which a was faster / slower than b.
+    pub a_faster: usize,
+    /// Episodes in which b was faster.
+    pub b_faster: usize,
+}
+
+/// Compares `a` and `b` episode by episode. Refuses summaries of different cases, seeds or
+/// episode counts, and ones without per-episode speeds (written before they were kept).
+pub fn paired(a: &Summary, b: &Summary) -> Result<Paired, String> {
+    if a.case != b.case || a.seed != b.seed || a.episodes != b.episodes {
+        return Err(format!(
+            "not the same episodes: {} seed {} × {} against {} seed {} × {}",
+            a.case, a.seed, a.episodes, b.case, b.seed, b.episodes
+        ));
+    }
+    let (sa, sb) = (&a.episode_mean_speeds, &b.episode_mean_speeds);
+    if sa.len() != a.episodes || sb.len() != b.episodes {
+        return Err("an evaluation lacks episode_mean_speeds (rerun it to keep them)".into());
+    }
+    let diffs: Vec<f64> = sa.iter().zip(sb).map(|(x, y)| x - y).collect();
+    let (mean, stderr) = mean_stderr(&diffs);
+    Ok(Paired {
+        episodes: diffs.len(),
+        mean_speed_difference: mean,
+        mean_speed_difference_stderr: stderr,
+        a_faster: diffs.iter().filter(|d| **d > 0.0).count(),
+        b_faster: diffs.iter().filter(|d| **d < 0.0).count(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(speeds: &[f64], seed: u64) -> Summary {
+        Summary {
+            case: "continuous".into(),
+            agent: "x".into(),
+            episodes: speeds.len(),
+            seed,
+            iterations: None,
+            belief: None,
+            mean_speed: 0.0,
+            mean_speed_stderr: 0.0,
+            reward_per_step: 0.0,
+            reward_per_step_stderr: 0.0,
+            action_distribution: ActionDistribution {
+                idle: 1.0,
+                acc_down: 0.0,
+                acc_up: 0.0,
+                right: 0.0,
+                left: 0.0,
+            },
+            collisions: 0,
+            any_collisions: 0,
+            total_steps: 0,
+            success_rate: None,
+            mean_exit_time_s: None,
+            failed_episodes: None,
+            episode_mean_speeds: speeds.to_vec(),
+        }
+    }
+
+    #[test]
+    fn paired_difference_by_hand() {
+        // Differences 1, 2, 3: mean 2, sample sd 1, stderr 1/√3.
+        let a = summary(&[21.0, 22.0, 23.0], 1);
+        let b = summary(&[20.0, 20.0, 20.0], 1);
+        let p = paired(&a, &b).unwrap();
+        assert_eq!((p.episodes, p.a_faster, p.b_faster), (3, 3, 0));
+        assert!((p.mean_speed_difference - 2.0).abs() < 1e-12);
+        assert!((p.mean_speed_difference_stderr - 1.0 / 3f64.sqrt()).abs() < 1e-12);
+        assert!(paired(&a, &summary(&[20.0, 20.0, 20.0], 2)).is_err());
+        assert!(paired(&a, &summary(&[20.0, 20.0], 1)).is_err());
+        let mut old = summary(&[20.0, 20.0, 20.0], 1);
+        old.episode_mean_speeds.clear();
+        assert!(
+            paired(&a, &old)
+                .unwrap_err()
+                .contains("episode_mean_speeds")
+        );
     }
 }

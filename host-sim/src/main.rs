@@ -277,6 +277,17 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Compare two `eval --json` results of the same episodes episode by episode: the paired mean
+    /// speed difference (a − b) with its standard error.
+    Compare {
+        /// First evaluation (JSON of `eval --json`).
+        a: PathBuf,
+        /// Second evaluation, same case, seed and episodes.
+        b: PathBuf,
+        /// Print JSON instead of a line of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Draw one episode (initial state, final state, ego trace) as SVG.
     Render {
         /// Test case.
@@ -764,6 +775,30 @@ fn run(cli: Cli) -> Result<(), String> {
                 );
             } else {
                 print!("{}", summary.table());
+            }
+            Ok(())
+        }
+        Command::Compare { a, b, json } => {
+            let read = |p: &PathBuf| -> Result<zerodrive_sim::eval::Summary, String> {
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+                serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+            };
+            let (sa, sb) = (read(&a)?, read(&b)?);
+            let p = zerodrive_sim::eval::paired(&sa, &sb)?;
+            if json {
+                println!("{}", serde_json::to_string(&p).map_err(|e| e.to_string())?);
+            } else {
+                println!(
+                    "{} − {} over {} episodes: {:+.3} ± {:.3} m/s (paired); faster in {} / {} episodes",
+                    a.display(),
+                    b.display(),
+                    p.episodes,
+                    p.mean_speed_difference,
+                    p.mean_speed_difference_stderr,
+                    p.a_faster,
+                    p.b_faster
+                );
             }
             Ok(())
         }

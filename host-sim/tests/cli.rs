@@ -55,6 +55,16 @@ fn eval_json_has_the_documented_fields_and_repeats_bit_for_bit() {
     let rate = v["success_rate"].as_f64().unwrap();
     assert_eq!(failed.len(), ((1.0 - rate) * 8.0).round() as usize);
     assert!(failed.iter().all(|i| i.as_u64().unwrap() < 8));
+    // Per-episode speeds, for paired comparisons: one per episode, averaging to mean_speed.
+    let speeds: Vec<f64> = v["episode_mean_speeds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(speeds.len(), 8);
+    let mean = speeds.iter().sum::<f64>() / 8.0;
+    assert!((mean - v["mean_speed"].as_f64().unwrap()).abs() < 1e-9);
 }
 
 #[cfg(feature = "train")]
@@ -332,4 +342,52 @@ fn mcts_nn_runs_both_forward_passes_and_runtime_weights() {
     ]);
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("cannot read"));
+}
+
+#[test]
+fn compare_pairs_episodes_and_refuses_different_ones() {
+    let dir = std::env::temp_dir().join(format!("zerodrive-cli-compare-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let eval = |agent: &str, seed: &str| {
+        let out = zerodrive(&[
+            "eval",
+            "--case",
+            "continuous",
+            "--agent",
+            agent,
+            "--episodes",
+            "3",
+            "--seed",
+            seed,
+            "--json",
+        ]);
+        assert!(out.status.success());
+        let p = dir.join(format!("{agent}-{seed}.json"));
+        std::fs::write(&p, out.stdout).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let (mobil, idm, other) = (eval("idm-mobil", "5"), eval("idm", "5"), eval("idm", "6"));
+    let out = zerodrive(&["compare", &mobil, &idm, "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let p: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(p["episodes"], 3);
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap()
+    };
+    let diff =
+        read(&mobil)["mean_speed"].as_f64().unwrap() - read(&idm)["mean_speed"].as_f64().unwrap();
+    assert!((p["mean_speed_difference"].as_f64().unwrap() - diff).abs() < 1e-9);
+    for args in [
+        vec!["compare", mobil.as_str(), other.as_str()],
+        vec!["compare", mobil.as_str(), "/nonexistent.json"],
+    ] {
+        let out = zerodrive(&args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("error"));
+    }
+    let _ = std::fs::remove_dir_all(dir);
 }
