@@ -204,6 +204,13 @@ where
 }
 
 impl Summary {
+    /// An evaluation written by `zerodrive eval --json`.
+    pub fn read(path: &std::path::Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
     /// A readable table of the summary.
     pub fn table(&self) -> String {
         let d = &self.action_distribution;

@@ -222,8 +222,7 @@ pub fn read_evaluations(path: &Path) -> Result<Vec<EvalRow>, String> {
 }
 
 fn read_summary(path: &Path) -> Option<Summary> {
-    let text = std::fs::read_to_string(path).ok()?;
-    serde_json::from_str(&text).ok()
+    Summary::read(path).ok()
 }
 
 fn series_by_belief(rows: &[EvalRow], f: impl Fn(&EvalRow) -> Option<(f64, f64)>) -> Vec<Series> {
@@ -349,11 +348,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
     let mcts =
         |case: &str| read_summary(&results.join(format!("mcts-{case}-omniscient-n2000.json")));
     for run in runs {
-        let summary_path = run.join("summary.json");
-        let text = std::fs::read_to_string(&summary_path)
-            .map_err(|e| format!("cannot read {}: {e}", summary_path.display()))?;
-        let summary: crate::training::RunSummary =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
+        let summary = crate::training::RunSummary::read(run)?;
         let case = summary.options.case()?;
         let rows = read_evaluations(&run.join("evaluations.csv"))?;
         let idm_mobil = baseline(case.name(), "idm-mobil");

@@ -779,12 +779,8 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Command::Compare { a, b, json } => {
-            let read = |p: &PathBuf| -> Result<zerodrive_sim::eval::Summary, String> {
-                let text = std::fs::read_to_string(p)
-                    .map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-                serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
-            };
-            let (sa, sb) = (read(&a)?, read(&b)?);
+            use zerodrive_sim::eval::Summary;
+            let (sa, sb) = (Summary::read(&a)?, Summary::read(&b)?);
             let p = zerodrive_sim::eval::paired(&sa, &sb)?;
             if json {
                 println!("{}", serde_json::to_string(&p).map_err(|e| e.to_string())?);

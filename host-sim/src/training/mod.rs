@@ -522,6 +522,23 @@ pub struct RunSummary {
     pub calibration: String,
 }
 
+impl RunSummary {
+    /// The `summary.json` of the finished run in `run_dir`.
+    pub fn read(run_dir: &Path) -> Result<Self, String> {
+        let path = RunDir(run_dir.to_path_buf()).summary();
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// The recorded IDM/MOBIL states every int8 calibration includes (20 episodes of the calibration
+/// seeds 7000+), and how [`calibration`]'s description names them.
+fn recorded_calibration_states(case: Case) -> Vec<zerodrive_core::network::Features> {
+    weights_io::recorded_features(case, 20, 7000)
+}
+const RECORDED_CALIBRATION: &str = "20 IDM/MOBIL episodes, seed 7000";
+
 /// The int8 activation ranges of `weights` — the same for the exported network and every
 /// snapshot — and what they were calibrated on.
 ///
@@ -537,9 +554,9 @@ fn calibration(
 ) -> (ActivationRanges, String) {
     let mut features: Vec<_> = memory.samples().iter().map(|s| s.features).collect();
     let replay_states = features.len();
-    features.extend(weights_io::recorded_features(case, 20, 7000));
+    features.extend(recorded_calibration_states(case));
     let text = format!(
-        "{replay_states} replay-memory states of the run + {} states of 20 IDM/MOBIL episodes, seed 7000",
+        "{replay_states} replay-memory states of the run + {} states of {RECORDED_CALIBRATION}",
         features.len() - replay_states
     );
     (weights_io::calibrate(weights, &features), text)
@@ -615,7 +632,7 @@ pub fn export_to_weights(
     snapshot: Option<u64>,
 ) -> Result<(), String> {
     let dir = RunDir(run_dir.to_path_buf());
-    let summary = select::run_summary(run_dir)?;
+    let summary = RunSummary::read(run_dir)?;
     let case = summary.options.case()?;
     let (bytes, samples, calibration, evaluation, selection) = match snapshot {
         None => {
@@ -630,7 +647,7 @@ pub fn export_to_weights(
         Some(n) => {
             let path = select::snapshot_path(run_dir, n);
             let (w, ranges) = weights_io::read(&path)?;
-            let recorded = weights_io::recorded_features(case, 20, 7000);
+            let recorded = recorded_calibration_states(case);
             let calib = merge_ranges(&ranges, &weights_io::calibrate(&w, &recorded));
             let bytes = weights_io::to_safetensors(&w, &calib)?;
             let csv = std::fs::read_to_string(run_dir.join("evaluations.csv")).map_err(|e| {
@@ -658,10 +675,10 @@ pub fn export_to_weights(
                 .filter(|s| s.chosen == n)
                 .map(|s| serde_json::to_value(s).map_err(|e| e.to_string()))
                 .transpose()?;
-            let calibration =
-                "the replay memory at the snapshot + 20 IDM/MOBIL episodes, seed 7000 \
-                               (snapshot ranges ∪ recorded ranges)"
-                    .to_string();
+            let calibration = format!(
+                "the replay memory at the snapshot + {RECORDED_CALIBRATION} \
+                 (snapshot ranges ∪ recorded ranges)"
+            );
             (bytes, n, calibration, evaluation, selection)
         }
     };

@@ -121,14 +121,6 @@ pub fn snapshots(run_dir: &Path) -> Result<Vec<u64>, String> {
     Ok(out)
 }
 
-/// The finished run's summary (its options say the case and the evaluation settings).
-pub(super) fn run_summary(run_dir: &Path) -> Result<RunSummary, String> {
-    let dir = RunDir(run_dir.to_path_buf());
-    let text = std::fs::read_to_string(dir.summary())
-        .map_err(|e| format!("cannot read {}: {e}", dir.summary().display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", dir.summary().display()))
-}
-
 /// Evaluates the run's snapshots from `from_samples` on on `episodes` validation episodes of
 /// `seed`, writes `<run>/selection.json` and returns the ranking. Fails when no snapshot is in
 /// range or `episodes` is 0.
@@ -141,7 +133,7 @@ pub fn select(
     if episodes == 0 {
         return Err("episodes must be at least 1".into());
     }
-    let summary = run_summary(run_dir)?;
+    let summary = RunSummary::read(run_dir)?;
     let opts = TrainOptions {
         eval_seed: seed,
         eval_episodes: episodes,
