@@ -75,7 +75,9 @@ pub struct Summary {
     /// Each episode's mean ego speed (m/s), in episode order: two agents run on the same seed
     /// face the same episodes, so their difference can be taken episode by episode (a paired
     /// comparison resolves far smaller differences than the two means' standard errors).
-    #[serde(default)]
+    /// (Absent from summaries written before it was kept, e.g. in older manifests and checkpoints,
+    /// and then not written back either.)
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub episode_mean_speeds: Vec<f64>,
 }
 
