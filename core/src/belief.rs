@@ -145,12 +145,41 @@ fn normalised_weights<const M: usize>(log_w: &[f32; M], out: &mut [f32; M]) {
     }
 }
 
+/// The last observation and its scene, if any: an `Option` spelled out so that "none" is all
+/// zero bytes (an `Option<(Observation, Scene)>` marks `None` with a `2` in a `bool`'s niche,
+/// which alone would move a `static` filter from `.bss` into `.data` and a copy into flash).
+#[derive(Clone, Debug, PartialEq)]
+struct Previous {
+    pair: (Observation, Scene),
+    valid: bool,
+}
+
+impl Previous {
+    const NONE: Self = Self {
+        pair: (Observation::EMPTY, Scene::EMPTY),
+        valid: false,
+    };
+
+    fn as_ref(&self) -> Option<&(Observation, Scene)> {
+        self.valid.then_some(&self.pair)
+    }
+
+    fn set(&mut self, obs: Observation, scene: Scene) {
+        self.pair = (obs, scene);
+        self.valid = true;
+    }
+
+    fn clear(&mut self) {
+        self.valid = false;
+    }
+}
+
 /// The factorised particle filter: `N_max` tracks of `M` particles.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParticleFilter<const M: usize> {
     tracks: [Track<M>; N_MAX],
     scratch: [Particle; M],
-    previous: Option<(Observation, Scene)>,
+    previous: Previous,
     rng: Option<Rng>,
     seed: u64,
     sampler: Option<DriverSampler>,
@@ -172,7 +201,7 @@ impl<const M: usize> ParticleFilter<M> {
         Self {
             tracks: [const { Track::EMPTY }; N_MAX],
             scratch: [[0; D]; M],
-            previous: None,
+            previous: Previous::NONE,
             rng: None,
             seed: 0,
             sampler: None,
@@ -183,7 +212,7 @@ impl<const M: usize> ParticleFilter<M> {
     /// Forgets every track and restarts the random stream from `seed`.
     pub fn reseed(&mut self, seed: u64) {
         self.tracks.iter_mut().for_each(|t| t.active = false);
-        self.previous = None;
+        self.previous.clear();
         self.seed = seed;
         self.rng = Some(Rng::with_stream(seed, 0xbe11ef));
         self.reseeds = 0;
@@ -213,7 +242,7 @@ impl<const M: usize> ParticleFilter<M> {
     /// drivers the search assumes.
     pub fn most_likely_drivers(&self) -> Drivers {
         let mut d = Drivers::default();
-        if let Some((obs, _)) = &self.previous {
+        if let Some((obs, _)) = self.previous.as_ref() {
             for v in &obs.vehicles {
                 let p = self
                     .track(v.id)
@@ -259,7 +288,7 @@ impl<const M: usize> ParticleFilter<M> {
                 .previous
                 .as_ref()
                 .and_then(|(po, _)| po.vehicles.iter().position(|w| w.id == v.id));
-            if let (Some(k), Some((_, prev_scene))) = (prev_index, &self.previous) {
+            if let (Some(k), Some((_, prev_scene))) = (prev_index, self.previous.as_ref()) {
                 let prev_scene = prev_scene.clone();
                 self.update_track(
                     slot,
@@ -280,7 +309,7 @@ impl<const M: usize> ParticleFilter<M> {
                 t.active = false;
             }
         }
-        self.previous = Some((obs.clone(), scene));
+        self.previous.set(obs.clone(), scene);
         self.rng = Some(rng);
         Ok(())
     }

@@ -72,6 +72,8 @@ pub enum Error {
     DuplicateTrackId,
     /// A decision from the belief was asked for before any observation.
     NoObservation,
+    /// A [`crate::controller::Controller`] was used before `configure`.
+    NotConfigured,
 }
 
 impl fmt::Display for Error {
@@ -94,9 +96,12 @@ impl fmt::Display for Error {
             Error::InvalidSearchConfig => write!(f, "a search parameter is invalid"),
             Error::DuplicateTrackId => write!(f, "two observed vehicles share a track id"),
             Error::NoObservation => write!(f, "no observation has been taken in yet"),
+            Error::NotConfigured => write!(f, "the controller has not been configured"),
         }
     }
 }
+
+impl core::error::Error for Error {}
 
 /// Checks that `value` is finite and inside `[lo, hi]`.
 pub(crate) fn check_range(value: f32, lo: f32, hi: f32, what: Quantity) -> Result<(), Error> {

@@ -32,11 +32,12 @@ use crate::scene::{Drivers, N_MAX, Scene};
 
 /// Which of the paper's two test cases the model runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
 pub enum Case {
     /// Continuous highway driving: 200 steps, never terminal.
-    Continuous,
+    Continuous = 0,
     /// Highway exit: terminal when the ego reaches `x_exit`; success if it is then in lane 0.
-    Exit,
+    Exit = 1,
 }
 
 impl Case {
@@ -100,6 +101,13 @@ impl GenerativeModel {
         params.validate()?;
         Ok(Self { params, case })
     }
+
+    /// All zero bytes (and not a usable model): the model of a controller not yet configured,
+    /// so that a `static` controller is all zeros and sits in `.bss`.
+    pub(crate) const ZEROED: Self = Self {
+        params: Params::ZEROED,
+        case: Case::Continuous,
+    };
 
     /// The paper's model for `case`.
     pub fn paper(case: Case) -> Self {

@@ -87,6 +87,16 @@ pub struct Observation {
 }
 
 impl Observation {
+    /// A placeholder: the ego at rest in lane 0, zero ACC setpoint, no vehicles (all zero bytes).
+    pub const EMPTY: Self = Self {
+        ego: VehicleState::in_lane(0.0, 0.0, 0),
+        acc: AccState {
+            v_set: 0.0,
+            t_set: 0.0,
+        },
+        vehicles: Vec::new(),
+    };
+
     /// An observation of exactly these vehicles (more than `N_max` is an error).
     pub fn new(
         ego: VehicleState,

@@ -183,6 +183,34 @@ impl Default for Params {
 }
 
 impl Params {
+    /// Every constant zero: not a valid model (`validate` refuses it), only the placeholder of a
+    /// controller not yet configured, which must be all zero bytes to sit in `.bss`.
+    pub(crate) const ZEROED: Self = Self {
+        dt: 0.0,
+        sigma_vel: 0.0,
+        b_max: 0.0,
+        v_des: 0.0,
+        gamma: 0.0,
+        x_sensor: 0.0,
+        x_exit: 0.0,
+        ego_length: 0.0,
+        car_length: 0.0,
+        a_min: 0.0,
+        min_lane_change_gap: 0.0,
+        c_lane_change: 0.0,
+        t_set_min: 0.0,
+        t_set_max: 0.0,
+        t_set_step: 0.0,
+        v_set_min: 0.0,
+        v_set_step: 0.0,
+        copula_rho: 0.0,
+        ego_initial_speed: 0.0,
+        n_init: 0,
+        insert_distance: 0.0,
+        episode_steps: 0,
+        noise_min_gap: 0.0,
+    };
+
     /// The terminal reward for reaching the exit in the rightmost lane, `γ/(1−γ)` (paper Sect.
     /// "Reward model").
     pub fn exit_reward(&self) -> f32 {

@@ -171,10 +171,14 @@ pub struct Neighbour {
 }
 
 impl Scene {
-    /// A placeholder scene: the ego alone at rest in lane 0 (empty tree slots hold it).
+    /// A placeholder scene: the ego alone at rest in lane 0 with a zero ACC setpoint (empty
+    /// tree slots hold it; all zero bytes, so a `static` tree sits in `.bss`).
     pub const EMPTY: Self = Self {
         ego: VehicleState::in_lane(0.0, 0.0, 0),
-        acc: AccState::NORMAL,
+        acc: AccState {
+            v_set: 0.0,
+            t_set: 0.0,
+        },
         others: Vec::new(),
         terminal: false,
     };

@@ -19,6 +19,7 @@ use std::cell::RefCell;
 use std::time::Instant;
 
 use serde::Serialize;
+use zerodrive_core::controller::{EvaluatorKind, Setup, Start};
 use zerodrive_core::network::NetworkF32;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::NetworkI8;
@@ -26,7 +27,7 @@ use zerodrive_core::scene::Scene;
 use zerodrive_core::search::{Budget, Clock, Evaluator, SearchConfig};
 use zerodrive_core::{Case, GenerativeModel};
 
-use crate::agents::{NetKind, pf_planner};
+use crate::agents::{NetKind, host_controller};
 use crate::worst_case::{TimingCase, constructed, recorded};
 
 /// Nanoseconds since the clock was made.
@@ -178,15 +179,19 @@ fn time_case<E: Evaluator<Scene>>(
     ev: &mut E,
     out: &mut Samples,
 ) -> Result<(), String> {
-    let mut planner =
-        pf_planner(SearchConfig::MCTS_NN, iterations, 1).map_err(|e| e.to_string())?;
-    planner.reseed_all(1);
+    let setup = Setup {
+        model: *model,
+        network: EvaluatorKind::Uniform, // the caller's evaluator decides (`decide_with`)
+        search: SearchConfig::MCTS_NN,
+        seed: 1,
+    };
+    let mut planner = host_controller(setup, iterations).map_err(|e| e.to_string())?;
     let clock = HostClock::new();
     let (mut step_max, mut belief_max) = (0.0f64, 0.0f64);
     for (k, step) in c.steps.iter().enumerate() {
         let t0 = clock.now();
         planner
-            .observe(&step.observation, model)
+            .observe(&step.observation)
             .map_err(|e| format!("{}: {e}", c.class))?;
         let belief_us = (clock.now() - t0) as f64 / 1e3;
         out.belief.push(belief_us);
@@ -198,7 +203,7 @@ fn time_case<E: Evaluator<Scene>>(
         let start = rec.now();
         let budget = Budget::iterations_until(iterations, u64::MAX);
         let d = planner
-            .decide_from_belief(model, ev, budget, &rec)
+            .decide_with(ev, Start::Belief, budget, &rec)
             .map_err(|e| format!("{}: {e}", c.class))?;
         let r = rec.readings.borrow();
         for w in r.windows(2) {

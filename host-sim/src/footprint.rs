@@ -16,21 +16,21 @@
 //! thread, so only the decision's own frames are on the probed stack.
 
 use serde::Serialize;
+use zerodrive_core::Case;
 use zerodrive_core::belief::PaperFilter;
+use zerodrive_core::controller::{PaperController, Setup};
 use zerodrive_core::network::NetworkWeights;
-use zerodrive_core::network::baked;
-use zerodrive_core::network::int8::{NetworkI8, QuantizedNetwork};
+use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::scene::Scene;
-use zerodrive_core::search::{Budget, NoClock, Node, PaperPlanner, SearchConfig};
-use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_core::search::{Budget, NoClock, Node};
 
-use crate::agents::pf_planner;
+use crate::agents::host_controller;
 use crate::worst_case::constructed;
 
 /// What `zerodrive footprint` reports (bytes).
 #[derive(Clone, Debug, Serialize)]
 pub struct Footprint {
-    /// `size_of::<PaperPlanner>()`: n = 2000 (2001 nodes), M = 500, N_max = 20.
+    /// `size_of::<PaperController>()`: n = 2000 (2001 nodes), M = 500, N_max = 20.
     pub planner_ram: usize,
     /// The tree arena's share.
     pub tree_ram: usize,
@@ -57,7 +57,7 @@ pub fn measure(probe: Option<&std::path::Path>) -> Result<Footprint, String> {
     let node = std::mem::size_of::<Node<Scene>>();
     let tree = node * 2001;
     let filter = std::mem::size_of::<PaperFilter>();
-    let planner = std::mem::size_of::<PaperPlanner>();
+    let planner = std::mem::size_of::<PaperController>();
     let f32c = std::mem::size_of::<NetworkWeights>();
     let i8c = std::mem::size_of::<QuantizedNetwork>();
     let stack = match probe {
@@ -135,33 +135,24 @@ fn bisect_stack(exe: &std::path::Path) -> Result<usize, String> {
 /// frames on a thread of [`PROBE_STACK`] bytes; prints the pad's depth in bytes on success.
 pub fn probe_stack(pad_frames: usize) -> Result<(), String> {
     let case = Case::Exit;
-    let model = GenerativeModel::paper(case);
     let steps = constructed(case)
         .into_iter()
         .find(|c| c.class == "full-sensor-range")
         .map(|c| c.steps)
         .ok_or("no full-sensor-range case")?;
     // Built here, on the main thread, and moved into the probe as boxes.
-    let mut planner = pf_planner(SearchConfig::MCTS_NN, 2000, 1).map_err(|e| e.to_string())?;
+    let mut planner = host_controller(Setup::deployed(case, 1), 2000).map_err(|e| e.to_string())?;
     let worker = std::thread::Builder::new()
         .stack_size(PROBE_STACK)
         .spawn(move || -> Result<(u32, usize), String> {
             let top = std::hint::black_box(0u8);
             let top = &top as *const u8 as usize;
-            let p = *model.params();
             let mut decide = || -> Result<u32, String> {
                 for s in &steps {
-                    planner
-                        .observe(&s.observation, &model)
-                        .map_err(|e| e.to_string())?;
+                    planner.observe(&s.observation).map_err(|e| e.to_string())?;
                 }
-                let mut ev = NetworkI8 {
-                    network: baked::i8_network(case),
-                    params: &p,
-                    case,
-                };
                 let d = planner
-                    .decide_from_belief(&model, &mut ev, Budget::iterations(2000), &NoClock)
+                    .decide(Budget::iterations(2000), &NoClock)
                     .map_err(|e| e.to_string())?;
                 Ok(d.iterations)
             };

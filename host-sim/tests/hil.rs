@@ -173,3 +173,30 @@ fn ecu_link_refuses_out_of_order_requests() {
     let e = serve(Cursor::new(input), Vec::new()).unwrap_err();
     assert!(matches!(e, LogError::Crc { frame: 0, .. }), "{e}");
 }
+
+/// Logs committed in `tests/fixtures`, recorded by the planner as it was before the core's
+/// `Controller` existed (commit 372040e): replaying them through today's controller, in process
+/// and through the ECU process, shows that wrapping changed no decision.
+#[test]
+fn committed_logs_from_before_the_controller_replay_bit_exactly() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "zdlog") {
+            for via in [Via::Inproc, Via::Ecu] {
+                let r = replay(&path, via, &exe()).unwrap();
+                assert!(r.frames > 50, "{}", path.display());
+                assert_eq!(
+                    r.mismatches,
+                    0,
+                    "{} {via:?}: frames {:?}",
+                    path.display(),
+                    r.first_mismatches
+                );
+            }
+            n += 1;
+        }
+    }
+    assert_eq!(n, 3, "the three committed logs");
+}

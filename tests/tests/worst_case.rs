@@ -5,16 +5,28 @@
 
 use std::cell::Cell;
 
-use zerodrive_core::network::baked;
-use zerodrive_core::network::int8::NetworkI8;
+use zerodrive_core::controller::{EvaluatorKind, Setup};
 use zerodrive_core::search::mcts::MAX_DEPTH;
-use zerodrive_core::search::{Budget, Clock, NoClock, SearchConfig, UniformEvaluator};
+use zerodrive_core::search::{Budget, Clock, NoClock, SearchConfig};
 use zerodrive_core::{Case, GenerativeModel};
-use zerodrive_sim::agents::{PfPlanner, pf_planner};
+use zerodrive_sim::agents::{HostController, host_controller};
 use zerodrive_sim::worst_case::{TimingCase, constructed, recorded};
 
-fn planner(config: SearchConfig, n: u32) -> PfPlanner {
-    pf_planner(config, n, 3).unwrap()
+/// The deployed unit with `config`: the baked int8 network for MCTS/NN, the uniform evaluator
+/// for standard MCTS.
+fn planner(config: SearchConfig, n: u32, case: Case) -> HostController {
+    let network = if config == SearchConfig::MCTS_NN {
+        EvaluatorKind::BakedI8
+    } else {
+        EvaluatorKind::Uniform
+    };
+    let setup = Setup {
+        model: GenerativeModel::paper(case),
+        network,
+        search: config,
+        seed: 3,
+    };
+    host_controller(setup, n).unwrap()
 }
 
 fn cases(case: Case) -> Vec<TimingCase> {
@@ -26,23 +38,14 @@ fn cases(case: Case) -> Vec<TimingCase> {
 #[test]
 fn mcts_nn_does_at_most_one_model_and_one_network_call_per_iteration() {
     for case in [Case::Exit, Case::Continuous] {
-        let model = GenerativeModel::paper(case);
-        let p = *model.params();
         let (mut depth_high_water, mut nodes_high_water) = (0, 0);
         for c in cases(case) {
             let n = 2000;
-            let mut pl = planner(SearchConfig::MCTS_NN, n);
+            let mut pl = planner(SearchConfig::MCTS_NN, n, case);
             for s in &c.steps {
-                pl.observe(&s.observation, &model).unwrap();
+                pl.observe(&s.observation).unwrap();
             }
-            let mut ev = NetworkI8 {
-                network: baked::i8_network(case),
-                params: &p,
-                case,
-            };
-            let d = pl
-                .decide_from_belief(&model, &mut ev, Budget::iterations(n), &NoClock)
-                .unwrap();
+            let d = pl.decide(Budget::iterations(n), &NoClock).unwrap();
             let w = d.work;
             assert_eq!(d.iterations, n, "{}", c.class);
             assert!(w.tree_steps <= d.iterations, "{}: {w:?}", c.class);
@@ -63,17 +66,13 @@ fn mcts_nn_does_at_most_one_model_and_one_network_call_per_iteration() {
 
 #[test]
 fn standard_mcts_rollouts_are_bounded() {
-    let model = GenerativeModel::paper(Case::Exit);
     for c in cases(Case::Exit) {
         let n = 200;
-        let mut pl = planner(SearchConfig::STANDARD_MCTS, n);
+        let mut pl = planner(SearchConfig::STANDARD_MCTS, n, Case::Exit);
         for s in &c.steps {
-            pl.observe(&s.observation, &model).unwrap();
+            pl.observe(&s.observation).unwrap();
         }
-        let mut ev = UniformEvaluator { value: 0.0 };
-        let d = pl
-            .decide_from_belief(&model, &mut ev, Budget::iterations(n), &NoClock)
-            .unwrap();
+        let d = pl.decide(Budget::iterations(n), &NoClock).unwrap();
         let w = d.work;
         assert!(
             w.tree_steps <= d.iterations && w.evaluations <= d.iterations + 1,
@@ -99,27 +98,18 @@ impl Clock for StepClock {
 
 #[test]
 fn deadline_overrun_is_at_most_one_iteration_on_worst_cases() {
-    let model = GenerativeModel::paper(Case::Exit);
-    let p = *model.params();
     for c in constructed(Case::Exit) {
         for deadline in [1u64, 100, 1000, 9999] {
             let clock = StepClock {
                 t: Cell::new(0),
                 cost: 7,
             };
-            let mut pl = planner(SearchConfig::MCTS_NN, 2000);
+            let mut pl = planner(SearchConfig::MCTS_NN, 2000, Case::Exit);
             for s in &c.steps {
-                pl.observe(&s.observation, &model).unwrap();
+                pl.observe(&s.observation).unwrap();
             }
-            let mut ev = NetworkI8 {
-                network: baked::i8_network(Case::Exit),
-                params: &p,
-                case: Case::Exit,
-            };
             let budget = Budget::iterations_until(2000, deadline);
-            let d = pl
-                .decide_from_belief(&model, &mut ev, budget, &clock)
-                .unwrap();
+            let d = pl.decide(budget, &clock).unwrap();
             let elapsed = clock.t.get();
             assert!(d.iterations >= 1);
             if d.iterations < 2000 {

@@ -16,22 +16,41 @@
 //! place of zerodrive with `unsafe`: turning the caller's pointers into references, each block
 //! with the reason it is sound beside it.
 //!
-//! The library is built with `std` for hosts and benches (the planner underneath is the `no_std`
-//! core, which never allocates); it never panics across the boundary — a panic in an
-//! `extern "C"` function aborts.
+//! The planner underneath is the core's deployed unit, [`zerodrive_core::Controller`]
+//! ([`PaperController`]): this crate only checks the caller's pointers and converts between C
+//! structs and the core's types.
+//!
+//! The crate is `#![no_std]`: for a bare-metal target (e.g. `thumbv7em-none-eabihf`) it builds
+//! as a static library with no `std` and no allocator, and brings the one panic handler a
+//! staticlib needs (no input makes it panic; the handler exists so that the library links). On
+//! a hosted target (Linux, macOS, …) it links `std` for std's panic runtime only — a hosted C
+//! program has a libc anyway — and uses nothing else of it.
+#![no_std]
 #![deny(missing_docs)]
 #![deny(unsafe_op_in_unsafe_fn)]
+
+#[cfg(not(target_os = "none"))]
+extern crate std;
+
+/// Bare metal: a staticlib must bring a panic handler. Nothing in this library panics on any
+/// input; should a bug make it, stop here rather than run on with a broken planner.
+#[cfg(target_os = "none")]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    loop {
+        core::hint::spin_loop();
+    }
+}
 
 use core::ffi::{c_char, c_void};
 use core::mem::{align_of, size_of};
 use core::sync::atomic::{AtomicBool, Ordering};
 
-use zerodrive_core::network::baked;
-use zerodrive_core::network::int8::NetworkI8;
+use zerodrive_core::controller::{PaperController, Setup};
 use zerodrive_core::observation::{Observation, ObservedVehicle};
 use zerodrive_core::scene::{AccState, N_MAX, VehicleState};
-use zerodrive_core::search::{Budget, Clock, PaperPlanner, SearchConfig, StopReason};
-use zerodrive_core::{Case, Error, GenerativeModel};
+use zerodrive_core::search::{Budget, Clock, NoClock, StopReason};
+use zerodrive_core::{Case, Error};
 
 /// Result of every call.
 #[repr(C)]
@@ -68,6 +87,7 @@ impl From<Error> for ZdStatus {
             Error::NoObservation => ZdStatus::NoObservation,
             Error::EmptyBudget => ZdStatus::EmptyBudget,
             Error::TerminalState => ZdStatus::TerminalState,
+            Error::NotConfigured => ZdStatus::NotInitialised,
             _ => ZdStatus::InvalidInput,
         }
     }
@@ -134,10 +154,10 @@ pub struct ZdDecision {
 /// A caller clock: returns the current time in the caller's units (µs, cycles, …).
 pub type ZdClockFn = Option<extern "C" fn(context: *mut c_void) -> u64>;
 
-/// The planner the C side holds a pointer to (opaque in the header).
+/// The planner the C side holds a pointer to (opaque in the header): the core's deployed
+/// controller and a word that says it was initialised.
 pub struct ZdPlanner {
-    planner: PaperPlanner,
-    model: Option<GenerativeModel>,
+    controller: PaperController,
     magic: u32,
 }
 
@@ -147,9 +167,9 @@ const MAGIC: u32 = 0x7a64_706c; // "zdpl"
 pub const ZD_MAX_ITERATIONS: u32 = 2000;
 
 impl ZdPlanner {
+    // All zero bytes (the controller's const image is), so the static planner sits in `.bss`.
     const NEW: Self = Self {
-        planner: PaperPlanner::with_particle_filter(SearchConfig::MCTS_NN),
-        model: None,
+        controller: PaperController::new(),
         magic: 0,
     };
 
@@ -159,10 +179,13 @@ impl ZdPlanner {
             1 => Case::Exit,
             _ => return ZdStatus::InvalidInput,
         };
-        self.model = Some(GenerativeModel::paper(case));
-        self.planner.reseed_all(seed);
-        self.magic = MAGIC;
-        ZdStatus::Ok
+        match self.controller.configure(Setup::deployed(case, seed)) {
+            Ok(()) => {
+                self.magic = MAGIC;
+                ZdStatus::Ok
+            }
+            Err(e) => e.into(),
+        }
     }
 }
 
@@ -332,11 +355,7 @@ pub unsafe extern "C" fn zd_observe(
     // SAFETY: non-null, aligned, valid for one read per the contract; every bit pattern of
     // ZdObservation's fields is a valid value (plain integers and floats).
     let o = unsafe { &*observation };
-    let Some(model) = p.model else {
-        return ZdStatus::NotInitialised;
-    };
-    match to_observation(o).and_then(|obs| p.planner.observe(&obs, &model).map_err(ZdStatus::from))
-    {
+    match to_observation(o).and_then(|obs| p.controller.observe(&obs).map_err(ZdStatus::from)) {
         Ok(()) => ZdStatus::Ok,
         Err(e) => e,
     }
@@ -386,15 +405,6 @@ pub unsafe extern "C" fn zd_decide(
     if iterations > ZD_MAX_ITERATIONS {
         return ZdStatus::InvalidInput;
     }
-    let Some(model) = p.model else {
-        return ZdStatus::NotInitialised;
-    };
-    let params = *model.params();
-    let mut ev = NetworkI8 {
-        network: baked::i8_network(model.case()),
-        params: &params,
-        case: model.case(),
-    };
     let result = match clock {
         Some(f) => {
             let c = CallerClock {
@@ -402,13 +412,11 @@ pub unsafe extern "C" fn zd_decide(
                 context: clock_context,
             };
             let budget = Budget::iterations_until(iterations, deadline);
-            p.planner.decide_from_belief(&model, &mut ev, budget, &c)
+            p.controller.decide(budget, &c)
         }
-        None => {
-            let budget = Budget::iterations(iterations);
-            p.planner
-                .decide_from_belief(&model, &mut ev, budget, &zerodrive_core::search::NoClock)
-        }
+        None => p
+            .controller
+            .decide(Budget::iterations(iterations), &NoClock),
     };
     match result {
         Ok(d) => {

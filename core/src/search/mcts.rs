@@ -24,6 +24,7 @@ pub const MAX_DEPTH: usize = 64;
 
 /// The selection rule.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)] // explicit tags: the all-zero `SearchConfig::ZEROED` is `Puct { c_puct: 0.0 }`
 pub enum Selection {
     /// MCTS/NN, Eq. (4): `Q/Q_max + c_puct·P(s,a)·√(Σ_b N(s,b) + 1)/(N(s,a) + 1)`.
     Puct {
@@ -40,6 +41,7 @@ pub enum Selection {
 
 /// Where a new leaf's value `V(s')` comes from.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)] // explicit tags: the all-zero `SearchConfig::ZEROED` is `Evaluator`
 pub enum LeafValue {
     /// The evaluator's value (MCTS/NN).
     Evaluator,
@@ -90,6 +92,19 @@ impl SearchConfig {
         selection: Selection::Uct { c_uct: 0.1 },
         leaf_value: LeafValue::Rollout { steps: 20 },
         ..Self::MCTS_NN
+    };
+
+    /// All zero bytes (and invalid: `τ = 0`): the configuration of a controller not yet
+    /// configured, so that a `static` one is all zeros and sits in `.bss`.
+    pub(crate) const ZEROED: Self = Self {
+        selection: Selection::Puct { c_puct: 0.0 },
+        leaf_value: LeafValue::Evaluator,
+        progressive_widening_k: 0.0,
+        progressive_widening_alpha: 0.0,
+        temperature_tau: 0.0,
+        dirichlet_beta: 0.0,
+        dirichlet_epsilon: 0.0,
+        training: false,
     };
 
     /// Checks every parameter.

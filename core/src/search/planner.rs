@@ -296,6 +296,11 @@ impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B> Planner<S, B> {
         self.rng = Some(Rng::with_stream(seed, SEARCH_STREAM));
     }
 
+    /// Replaces the search parameters (validated by the caller).
+    pub(crate) fn set_config(&mut self, config: SearchConfig) {
+        self.config = config;
+    }
+
     /// The search parameters.
     pub fn config(&self) -> &SearchConfig {
         &self.config

@@ -19,8 +19,9 @@ pub trait SearchState: Clone {
     const EMPTY: Self;
 }
 
-/// "No node" in a child list.
-pub(crate) const NONE: u16 = u16::MAX;
+/// "No node" in a child list. Node 0 is the root, which is never anyone's child, so 0 is free
+/// to mean "none" — and an empty node is then all zero bytes (a `static` tree sits in `.bss`).
+pub(crate) const NONE: u16 = 0;
 
 /// One state node of the search tree.
 #[derive(Clone, Debug, PartialEq)]
@@ -108,9 +109,9 @@ impl<St: SearchState, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>> Tree<St, S> {
         }
     }
 
-    /// Room for this many nodes.
+    /// Room for this many nodes (at most 65 535: indices are `u16`).
     pub fn capacity(&self) -> usize {
-        self.nodes.as_ref().len().min(NONE as usize)
+        self.nodes.as_ref().len().min(u16::MAX as usize)
     }
 
     /// Nodes in use.

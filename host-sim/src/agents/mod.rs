@@ -9,8 +9,8 @@ mod search;
 
 pub use rule_based::RuleBased;
 pub use search::{
-    BeliefMode, BoxedFilter, Net, NetEvaluator, PfPlanner, RootRecord, SearchAgent,
-    fallback_action, pf_planner,
+    BeliefMode, BoxedFilter, HostController, Net, NetEvaluator, RootRecord, SearchAgent,
+    fallback_action, host_controller,
 };
 use zerodrive_core::Case;
 use zerodrive_core::network::baked;

@@ -1,4 +1,5 @@
-//! Search agents: standard MCTS (`mcts`) and MCTS/NN (`mcts-nn`) through the core's [`Planner`].
+//! Search agents: standard MCTS (`mcts`) and MCTS/NN (`mcts-nn`) through the core's deployed
+//! unit, [`Controller`].
 //!
 //! What the planner searches from depends on the [`BeliefMode`]:
 //! - `true-state`: the whole true state and the true drivers (every vehicle, even beyond the
@@ -18,6 +19,7 @@
 
 use zerodrive_core::action::Action;
 use zerodrive_core::belief::PaperFilter;
+use zerodrive_core::controller::{Controller, EvaluatorKind, Setup, Start};
 use zerodrive_core::network::int8::{NetworkI8, QuantizedNetwork};
 use zerodrive_core::network::{Features, NetworkF32, NetworkWeights};
 use zerodrive_core::observation::Observation;
@@ -25,7 +27,7 @@ use zerodrive_core::rng::splitmix64;
 use zerodrive_core::scene::{Drivers, Scene};
 use zerodrive_core::search::Evaluation;
 use zerodrive_core::search::{
-    Belief, Budget, Evaluator, NoClock, Node, Planner, SearchConfig, UniformEvaluator,
+    Belief, Budget, Evaluator, NoClock, Node, SearchConfig, UniformEvaluator,
 };
 use zerodrive_core::{ActionMask, Case, Error, GenerativeModel, Params};
 
@@ -74,15 +76,16 @@ impl Belief for BoxedFilter {
     }
 }
 
-/// The host's planner with the particle filter: a heap tree of `iterations + 1` nodes (each
-/// iteration adds at most one) and the paper's filter on the heap.
-pub type PfPlanner = Planner<Box<[Node<Scene>]>, BoxedFilter>;
+/// The host's deployed unit: the core's [`Controller`] over a heap tree of `iterations + 1`
+/// nodes (each iteration adds at most one) and the paper's filter on the heap.
+pub type HostController = Controller<Box<[Node<Scene>]>, BoxedFilter>;
 
-/// A [`PfPlanner`] for `iterations` per decision with `config` and `seed`.
-pub fn pf_planner(config: SearchConfig, iterations: u32, seed: u64) -> Result<PfPlanner, Error> {
+/// A [`HostController`] with room for `iterations` per decision, configured with `setup`.
+pub fn host_controller(setup: Setup, iterations: u32) -> Result<HostController, Error> {
     let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
-    Ok(Planner::with_storage(storage, config, seed)?
-        .with_belief(BoxedFilter(Box::new(PaperFilter::new()))))
+    let mut c = Controller::with_storage(storage, BoxedFilter(Box::new(PaperFilter::new())))?;
+    c.configure(setup)?;
+    Ok(c)
 }
 
 /// What to do when the planner refused or chose an action pruned in the true state: keep the ACC,
@@ -157,9 +160,12 @@ impl Net {
     }
 }
 
-/// An agent that decides by tree search.
+/// An agent that decides by tree search: the core's [`Controller`], guided by the agent's
+/// [`Net`] (run-time weights, so through [`Controller::decide_with`]).
 pub struct SearchAgent {
-    planner: PfPlanner,
+    controller: HostController,
+    config: SearchConfig,
+    seed: u64,
     net: Net,
     iterations: u32,
     mode: BeliefMode,
@@ -171,13 +177,21 @@ impl SearchAgent {
     /// `iterations + 1` nodes (each iteration adds at most one).
     pub fn new(config: SearchConfig, iterations: u32, mode: BeliefMode, net: Net) -> Self {
         let iterations = iterations.max(1);
-        let planner = match pf_planner(config, iterations, 0) {
-            Ok(p) => p,
+        // Configured for the paper's continuous model until the first decision names its model.
+        let setup = Setup {
+            network: EvaluatorKind::Uniform,
+            search: config,
+            ..Setup::deployed(Case::Continuous, 0)
+        };
+        let controller = match host_controller(setup, iterations) {
+            Ok(c) => c,
             // The configs passed here are the core's validated constants.
             Err(e) => panic!("invalid search configuration: {e}"),
         };
         Self {
-            planner,
+            controller,
+            config,
+            seed: 0,
             net,
             iterations,
             mode,
@@ -200,41 +214,43 @@ impl SearchAgent {
     }
 
     fn decide(&mut self, input: &AgentInput<'_>) -> Result<(Action, RootRecord), Error> {
-        let mut ev = self.net.evaluator(input.model.params(), input.model.case());
-        Self::decide_with(
-            &mut self.planner,
-            self.mode,
-            self.iterations,
-            input,
-            &mut ev,
-        )
-    }
-
-    fn decide_with<E: Evaluator<Scene>>(
-        planner: &mut PfPlanner,
-        mode: BeliefMode,
-        iterations: u32,
-        input: &AgentInput<'_>,
-        ev: &mut E,
-    ) -> Result<(Action, RootRecord), Error> {
-        let (model, budget) = (input.model, Budget::iterations(iterations));
+        let model = input.model;
+        if self.controller.model() != model {
+            // A new model (the first decision, or another case): configuring reseeds with the
+            // episode's seed, the state `reset` left — no decision was taken in between.
+            self.controller.configure(Setup {
+                model: *model,
+                network: EvaluatorKind::Uniform,
+                search: self.config,
+                seed: self.seed,
+            })?;
+        }
         let (params, case) = (model.params(), model.case());
-        let (decision, root) = match mode {
+        let mut ev = self.net.evaluator(params, case);
+        let budget = Budget::iterations(self.iterations);
+        let c = &mut self.controller;
+        let (decision, root) = match self.mode {
             BeliefMode::TrueState => (
-                planner.decide(model, input.drivers, input.scene, ev, budget, &NoClock)?,
+                c.decide_with(
+                    &mut ev,
+                    Start::State(input.scene, input.drivers),
+                    budget,
+                    &NoClock,
+                )?,
                 Features::of(input.scene, params, case),
             ),
             BeliefMode::Omniscient => {
                 let obs = sensor::observe(input.scene, params);
                 let scene = obs.to_scene(params)?;
                 let drivers = sensor::true_drivers(&obs, input.drivers);
-                let d = planner.decide(model, &drivers, &scene, ev, budget, &NoClock)?;
+                let start = Start::State(&scene, &drivers);
+                let d = c.decide_with(&mut ev, start, budget, &NoClock)?;
                 (d, Features::of(&scene, params, case))
             }
             BeliefMode::Pf => {
-                planner.observe(&sensor::observe(input.scene, params), model)?;
-                let d = planner.decide_from_belief(model, ev, budget, &NoClock)?;
-                let scene = planner.belief().scene().unwrap_or(input.scene);
+                c.observe(&sensor::observe(input.scene, params))?;
+                let d = c.decide_with(&mut ev, Start::Belief, budget, &NoClock)?;
+                let scene = c.belief().scene().unwrap_or(input.scene);
                 (d, Features::of(scene, params, case))
             }
         };
@@ -250,10 +266,10 @@ impl SearchAgent {
 
 impl Agent for SearchAgent {
     fn reset(&mut self, episode_seed: u64) {
-        self.planner
-            .reseed_all(splitmix64(episode_seed ^ Stream::Agent as u64));
+        self.seed = splitmix64(episode_seed ^ Stream::Agent as u64);
+        // Configured since `new`, so reseeding cannot fail.
+        let _ = self.controller.reseed(self.seed);
     }
-
     fn act(&mut self, input: &AgentInput<'_>) -> Action {
         let (action, record) = match self.decide(input) {
             Ok((a, record)) if input.legal.contains(a) => (a, record),

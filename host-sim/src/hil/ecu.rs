@@ -9,15 +9,14 @@
 use std::io::{BufReader, BufWriter, Read, Write};
 
 use serde::{Deserialize, Serialize};
-use zerodrive_core::network::baked;
-use zerodrive_core::network::int8::QuantizedNetwork;
-use zerodrive_core::search::{Budget, NoClock, SearchConfig, UniformEvaluator};
+use zerodrive_core::controller::{EvaluatorKind, Setup};
+use zerodrive_core::search::{Budget, NoClock, SearchConfig};
 use zerodrive_core::{Case, GenerativeModel};
 
 use super::log::{
     LogError, LogHeader, LoggedDecision, LoggedEgo, LoggedVehicle, read_frame, write_frame,
 };
-use crate::agents::{Net, PfPlanner, pf_planner};
+use crate::agents::{HostController, host_controller};
 
 /// A bench → ECU message.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -48,52 +47,53 @@ pub enum Response {
     Error(String),
 }
 
-/// The planner of one configuration: belief + search, deciding from observations only.
+/// The planner of one configuration: the core's [`zerodrive_core::Controller`] (belief, search
+/// and baked network), deciding from observations only — the same unit the C ABI and the
+/// Cortex-M firmware run.
 pub struct EcuPlanner {
-    planner: PfPlanner,
-    net: Net,
-    model: GenerativeModel,
+    controller: HostController,
     iterations: u32,
 }
 
 impl EcuPlanner {
-    /// The planner a log header describes.
-    pub fn new(h: &LogHeader) -> Result<Self, String> {
+    /// The controller set-up a log header describes.
+    pub fn setup(h: &LogHeader) -> Result<Setup, String> {
         let case = match h.case.as_str() {
             "continuous" => Case::Continuous,
             "exit" => Case::Exit,
             c => return Err(format!("unknown case {c:?}")),
         };
+        let (search, network) = match (h.agent.as_str(), h.net.as_str()) {
+            ("mcts", _) => (SearchConfig::STANDARD_MCTS, EvaluatorKind::Uniform),
+            ("mcts-nn", "i8") => (SearchConfig::MCTS_NN, EvaluatorKind::BakedI8),
+            ("mcts-nn", "f32") => (SearchConfig::MCTS_NN, EvaluatorKind::BakedF32),
+            (a, n) => return Err(format!("no planner for agent {a:?} with net {n:?}")),
+        };
+        Ok(Setup {
+            model: GenerativeModel::paper(case),
+            network,
+            search,
+            seed: 0,
+        })
+    }
+
+    /// The planner a log header describes.
+    pub fn new(h: &LogHeader) -> Result<Self, String> {
+        let setup = Self::setup(h)?;
         if h.iterations == 0 {
             return Err("iterations must be at least 1".into());
         }
-        let (config, net) = match (h.agent.as_str(), h.net.as_str()) {
-            ("mcts", _) => (
-                SearchConfig::STANDARD_MCTS,
-                Net::Uniform(UniformEvaluator { value: 0.0 }),
-            ),
-            ("mcts-nn", "i8") => (
-                SearchConfig::MCTS_NN,
-                Net::I8(Box::new(QuantizedNetwork::clone(baked::i8_network(case)))),
-            ),
-            ("mcts-nn", "f32") => (
-                SearchConfig::MCTS_NN,
-                Net::F32(Box::new(baked::f32_weights(case).clone())),
-            ),
-            (a, n) => return Err(format!("no planner for agent {a:?} with net {n:?}")),
-        };
-        let planner = pf_planner(config, h.iterations, 0).map_err(|e| e.to_string())?;
+        let controller = host_controller(setup, h.iterations).map_err(|e| e.to_string())?;
         Ok(Self {
-            planner,
-            net,
-            model: GenerativeModel::paper(case),
+            controller,
             iterations: h.iterations,
         })
     }
 
     /// Forgets everything and seeds the planner (start of an episode).
     pub fn reset(&mut self, seed: u64) {
-        self.planner.reseed_all(seed);
+        // Configured in `new`, so reseeding cannot fail.
+        let _ = self.controller.reseed(seed);
     }
 
     /// One control step: belief update with the observation, then the decision.
@@ -103,19 +103,10 @@ impl EcuPlanner {
         vehicles: &[LoggedVehicle],
     ) -> Result<LoggedDecision, String> {
         let obs = super::log::observation(ego, vehicles).map_err(|e| e.to_string())?;
-        self.planner
-            .observe(&obs, &self.model)
-            .map_err(|e| e.to_string())?;
-        let params = *self.model.params();
-        let mut ev = self.net.evaluator(&params, self.model.case());
+        self.controller.observe(&obs).map_err(|e| e.to_string())?;
         let d = self
-            .planner
-            .decide_from_belief(
-                &self.model,
-                &mut ev,
-                Budget::iterations(self.iterations),
-                &NoClock,
-            )
+            .controller
+            .decide(Budget::iterations(self.iterations), &NoClock)
             .map_err(|e| e.to_string())?;
         Ok(LoggedDecision {
             action: d.action.index() as u8,

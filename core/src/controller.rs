@@ -1,0 +1,414 @@
+//! The [`Controller`]: the one deployed unit — generative model, planner (search tree and
+//! particle filter), the network that guides the search, and the seed — behind two calls per
+//! 0.75 s control step, [`Controller::observe`] and [`Controller::decide`].
+//!
+//! Everything that runs the planner wraps this type: the C ABI (`zerodrive-capi`), the Cortex-M
+//! firmware (`tests/cortex-m4`), the host's `zerodrive ecu` process and `record`, and the host's
+//! `mcts`/`mcts-nn` search agents. No other place assembles planner + model + network, so what the
+//! C library runs, what HIL replay checks and what the evaluation scores are the same code.
+//!
+//! # Memory
+//!
+//! Capacities are const generics: `N` tree nodes (one per iteration plus the root, so an
+//! `n`-iteration budget needs `N = n + 1`; more iterations than that still run, the tree just
+//! stops growing) and `M` particles per tracked vehicle. [`PaperController`] is the paper's
+//! preset (n = 2000, M = 500, N_max = 20). [`Controller::new`] is a `const fn` whose result is
+//! **all zero bytes**, so a `static` controller lands in `.bss`: it costs RAM and no flash.
+//! That is why the case, network and seed are not arguments of `new` but of
+//! [`Controller::configure`], called once at start-up; until then every call answers
+//! [`Error::NotConfigured`].
+//!
+//! ```compile_fail,E0080
+//! // The tree links nodes with u16 indices: 70 000 nodes cannot be addressed.
+//! use zerodrive_core::controller::Controller;
+//! use zerodrive_core::belief::ParticleFilter;
+//! use zerodrive_core::search::Node;
+//! use zerodrive_core::Scene;
+//! let c = Controller::<[Node<Scene>; 70_000], ParticleFilter<10>>::new();
+//! ```
+//!
+//! # Choosing the evaluator
+//!
+//! [`EvaluatorKind::BakedI8`] (the deployed default: the int8 network of the case, baked into the
+//! binary at build time), [`EvaluatorKind::BakedF32`], or [`EvaluatorKind::Uniform`] (uniform prior, value 0:
+//! with [`SearchConfig::STANDARD_MCTS`] this is the standard-MCTS baseline). A host that loads
+//! weights at run time (training, `--weights file`) passes its evaluator to
+//! [`Controller::decide_with`] instead; the rest of the unit is the same.
+
+use crate::belief::ParticleFilter;
+use crate::error::Error;
+use crate::model::{Case, GenerativeModel};
+use crate::network::NetworkF32;
+use crate::network::baked;
+use crate::network::int8::NetworkI8;
+use crate::observation::Observation;
+use crate::params::Params;
+use crate::scene::{Drivers, Scene};
+use crate::search::{
+    Belief, Budget, Clock, Decision, Evaluator, Node, Planner, SearchConfig, UniformEvaluator,
+};
+
+/// Which evaluator guides the search.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum EvaluatorKind {
+    /// The case's int8 network baked in at build time — the deployed default.
+    #[default]
+    BakedI8 = 0,
+    /// The case's f32 network baked in at build time.
+    BakedF32 = 1,
+    /// Uniform prior over the unpruned actions, value 0 (standard MCTS).
+    Uniform = 2,
+}
+
+/// Everything [`Controller::configure`] needs: case, evaluator, search parameters and seed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Setup {
+    /// The generative model the search plans with.
+    pub model: GenerativeModel,
+    /// The evaluator.
+    pub network: EvaluatorKind,
+    /// The search parameters.
+    pub search: SearchConfig,
+    /// Seed of the search's and the belief's random streams.
+    pub seed: u64,
+}
+
+impl Setup {
+    /// The deployed configuration: the paper's model of `case`, MCTS/NN on the baked int8
+    /// network, evaluation mode.
+    pub fn deployed(case: Case, seed: u64) -> Self {
+        Self {
+            model: GenerativeModel::paper(case),
+            network: EvaluatorKind::BakedI8,
+            search: SearchConfig::MCTS_NN,
+            seed,
+        }
+    }
+
+    /// The standard-MCTS baseline on the paper's model of `case`: UCT with rollouts, uniform
+    /// evaluator.
+    pub fn standard_mcts(case: Case, seed: u64) -> Self {
+        Self {
+            network: EvaluatorKind::Uniform,
+            search: SearchConfig::STANDARD_MCTS,
+            ..Self::deployed(case, seed)
+        }
+    }
+}
+
+/// Where a decision starts from.
+#[derive(Clone, Copy, Debug)]
+pub enum Start<'a> {
+    /// The belief: the last observed state with the particle filter's most likely drivers.
+    Belief,
+    /// A state and drivers the caller knows (omniscient evaluation, tests).
+    State(&'a Scene, &'a Drivers),
+}
+
+/// The deployed unit: model, planner with its belief, evaluator choice and seed.
+///
+/// See the [module docs](self) for memory and set-up. A control loop:
+///
+/// ```
+/// use zerodrive_core::controller::{Controller, Setup};
+/// use zerodrive_core::belief::ParticleFilter;
+/// use zerodrive_core::observation::{Observation, ObservedVehicle};
+/// use zerodrive_core::search::{Budget, NoClock, Node};
+/// use zerodrive_core::{AccState, Case, Scene, VehicleState};
+///
+/// // A small controller for the doctest; on a target: `static mut C: PaperController`.
+/// let mut c = Controller::<[Node<Scene>; 101], ParticleFilter<50>>::new();
+/// c.configure(Setup::deployed(Case::Exit, 7)).unwrap();
+/// for step in 0..3 {
+///     let ego = VehicleState::in_lane(20.0 * step as f32, 20.0, 3);
+///     let car = ObservedVehicle { id: 1, x: ego.x + 40.0, y: 3.0, vx: 18.0, vy: 0.0 };
+///     let obs = Observation::new(ego, AccState::NORMAL, &[car]).unwrap();
+///     c.observe(&obs).unwrap();
+///     let d = c.decide(Budget::iterations(100), &NoClock).unwrap();
+///     assert_eq!(d.iterations, 100);
+/// }
+/// ```
+#[derive(Clone, Debug)]
+pub struct Controller<S, B> {
+    planner: Planner<S, B>,
+    model: GenerativeModel,
+    network: EvaluatorKind,
+    configured: bool,
+}
+
+/// The paper's preset: a tree for n = 2000 iterations and the particle filter with M = 500
+/// particles for each of N_max = 20 tracks.
+pub type PaperController = Controller<[Node<Scene>; 2001], ParticleFilter<500>>;
+
+impl<const N: usize, const M: usize> Controller<[Node<Scene>; N], ParticleFilter<M>> {
+    /// An unconfigured controller with room for `N` nodes and `M` particles per track;
+    /// `const` and all zero bytes, so a `static` one sits in `.bss`. Call
+    /// [`Controller::configure`] before anything else.
+    pub const fn new() -> Self {
+        const {
+            assert!(N >= 1, "the tree needs room for at least the root");
+            assert!(
+                N <= u16::MAX as usize,
+                "the tree links nodes with u16 indices: at most 65 535 nodes"
+            );
+            assert!(M >= 1, "a track needs at least one particle");
+        }
+        Self {
+            planner: Planner::with_particle_filter(SearchConfig::ZEROED),
+            model: GenerativeModel::ZEROED,
+            network: EvaluatorKind::BakedI8,
+            configured: false,
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> Default for Controller<[Node<Scene>; N], ParticleFilter<M>> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B: Belief> Controller<S, B> {
+    /// An unconfigured controller over caller-provided tree storage and belief (on the host: a
+    /// boxed slice of nodes and a boxed filter, so nothing megabyte-sized lands on a stack).
+    pub fn with_storage(storage: S, belief: B) -> Result<Self, Error> {
+        let planner = Planner::with_storage(storage, SearchConfig::MCTS_NN, 0)?.with_belief(belief);
+        Ok(Self {
+            planner,
+            model: GenerativeModel::ZEROED,
+            network: EvaluatorKind::BakedI8,
+            configured: false,
+        })
+    }
+
+    /// Sets model, evaluator, search parameters and seed, and forgets the belief. May be called
+    /// again at any time (e.g. to switch case); a refused setup leaves the controller as it was.
+    pub fn configure(&mut self, setup: Setup) -> Result<(), Error> {
+        setup.search.validate()?;
+        setup.model.params().validate()?;
+        self.planner.set_config(setup.search);
+        self.planner.reseed_all(setup.seed);
+        self.model = setup.model;
+        self.network = setup.network;
+        self.configured = true;
+        Ok(())
+    }
+
+    /// Starts a new episode: forgets the belief and restarts both random streams from `seed`.
+    pub fn reseed(&mut self, seed: u64) -> Result<(), Error> {
+        self.check()?;
+        self.planner.reseed_all(seed);
+        Ok(())
+    }
+
+    /// Takes in one observation (belief update). A refused observation leaves the belief as it
+    /// was.
+    pub fn observe(&mut self, obs: &Observation) -> Result<(), Error> {
+        self.check()?;
+        self.planner.observe(obs, &self.model)
+    }
+
+    /// Decides from the belief with the configured evaluator: at most `budget.iterations`
+    /// iterations, stopping early once `clock` reads `budget.deadline`.
+    pub fn decide<C: Clock + ?Sized>(
+        &mut self,
+        budget: Budget,
+        clock: &C,
+    ) -> Result<Decision, Error> {
+        self.decide_at(Start::Belief, budget, clock)
+    }
+
+    /// Decides from `start` with the configured evaluator.
+    pub fn decide_at<C: Clock + ?Sized>(
+        &mut self,
+        start: Start<'_>,
+        budget: Budget,
+        clock: &C,
+    ) -> Result<Decision, Error> {
+        self.check()?;
+        let (model, network) = (self.model, self.network);
+        let (params, case) = (model.params(), model.case());
+        match network {
+            EvaluatorKind::BakedI8 => {
+                let mut ev = NetworkI8 {
+                    network: baked::i8_network(case),
+                    params,
+                    case,
+                };
+                self.run(&model, start, &mut ev, budget, clock)
+            }
+            EvaluatorKind::BakedF32 => {
+                let mut ev = NetworkF32 {
+                    weights: baked::f32_weights(case),
+                    params,
+                    case,
+                };
+                self.run(&model, start, &mut ev, budget, clock)
+            }
+            EvaluatorKind::Uniform => {
+                let mut ev = UniformEvaluator { value: 0.0 };
+                self.run(&model, start, &mut ev, budget, clock)
+            }
+        }
+    }
+
+    /// Decides from `start` with a caller's evaluator instead of the configured one (the host's
+    /// run-time weights: training candidates, `--weights file`).
+    pub fn decide_with<E: Evaluator<Scene>, C: Clock + ?Sized>(
+        &mut self,
+        evaluator: &mut E,
+        start: Start<'_>,
+        budget: Budget,
+        clock: &C,
+    ) -> Result<Decision, Error> {
+        self.check()?;
+        let model = self.model;
+        self.run(&model, start, evaluator, budget, clock)
+    }
+
+    fn run<E: Evaluator<Scene>, C: Clock + ?Sized>(
+        &mut self,
+        model: &GenerativeModel,
+        start: Start<'_>,
+        evaluator: &mut E,
+        budget: Budget,
+        clock: &C,
+    ) -> Result<Decision, Error> {
+        match start {
+            Start::Belief => self
+                .planner
+                .decide_from_belief(model, evaluator, budget, clock),
+            Start::State(scene, drivers) => self
+                .planner
+                .decide(model, drivers, scene, evaluator, budget, clock),
+        }
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        if self.configured {
+            Ok(())
+        } else {
+            Err(Error::NotConfigured)
+        }
+    }
+}
+
+impl<S, B> Controller<S, B> {
+    /// Whether [`Controller::configure`] has been called.
+    pub fn is_configured(&self) -> bool {
+        self.configured
+    }
+
+    /// The generative model (meaningful once configured).
+    pub fn model(&self) -> &GenerativeModel {
+        &self.model
+    }
+
+    /// The model's parameters (meaningful once configured).
+    pub fn params(&self) -> &Params {
+        self.model.params()
+    }
+
+    /// The configured evaluator.
+    pub fn network(&self) -> EvaluatorKind {
+        self.network
+    }
+
+    /// The belief.
+    pub fn belief(&self) -> &B {
+        self.planner.belief()
+    }
+
+    /// The planner underneath (tree of the last search, search parameters).
+    pub fn planner(&self) -> &Planner<S, B> {
+        &self.planner
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::observation::ObservedVehicle;
+    use crate::scene::{AccState, VehicleState};
+    use crate::search::NoClock;
+
+    type Small = Controller<[Node<Scene>; 64], ParticleFilter<20>>;
+
+    fn obs(step: u32) -> Observation {
+        let ego = VehicleState::in_lane(16.0 * step as f32, 22.0, 1);
+        let car = ObservedVehicle {
+            id: 3,
+            x: ego.x + 30.0,
+            y: 1.0,
+            vx: 20.0,
+            vy: 0.0,
+        };
+        Observation::new(ego, AccState::NORMAL, &[car]).unwrap()
+    }
+
+    #[test]
+    fn unconfigured_refuses_everything() {
+        let mut c = Small::new();
+        assert!(!c.is_configured());
+        assert_eq!(c.observe(&obs(0)), Err(Error::NotConfigured));
+        assert_eq!(
+            c.decide(Budget::iterations(5), &NoClock),
+            Err(Error::NotConfigured)
+        );
+        assert_eq!(c.reseed(1), Err(Error::NotConfigured));
+    }
+
+    #[test]
+    fn bad_setup_is_refused_and_changes_nothing() {
+        let mut c = Small::new();
+        let mut setup = Setup::deployed(Case::Continuous, 1);
+        setup.search.temperature_tau = f32::NAN;
+        assert_eq!(c.configure(setup), Err(Error::InvalidSearchConfig));
+        assert!(!c.is_configured());
+    }
+
+    #[test]
+    fn same_seed_same_decisions() {
+        let run = |seed| {
+            let mut c = Small::new();
+            c.configure(Setup::deployed(Case::Continuous, seed))
+                .unwrap();
+            let mut out = [None; 3];
+            for (k, o) in out.iter_mut().enumerate() {
+                c.observe(&obs(k as u32)).unwrap();
+                *o = Some(c.decide(Budget::iterations(40), &NoClock).unwrap());
+            }
+            out
+        };
+        assert_eq!(run(5), run(5));
+        assert_eq!(c_root_bits(&run(5)), c_root_bits(&run(5)));
+    }
+
+    fn c_root_bits(d: &[Option<Decision>; 3]) -> [u32; 3] {
+        d.map(|d| d.map_or(0, |d| d.root_value.to_bits()))
+    }
+
+    #[test]
+    fn every_network_decides() {
+        for network in [
+            EvaluatorKind::BakedI8,
+            EvaluatorKind::BakedF32,
+            EvaluatorKind::Uniform,
+        ] {
+            let mut c = Small::new();
+            let setup = Setup {
+                network,
+                ..Setup::deployed(Case::Exit, 2)
+            };
+            c.configure(setup).unwrap();
+            assert_eq!(
+                c.decide(Budget::iterations(5), &NoClock),
+                Err(Error::NoObservation)
+            );
+            c.observe(&obs(0)).unwrap();
+            let d = c.decide(Budget::iterations(30), &NoClock).unwrap();
+            assert_eq!(d.iterations, 30);
+        }
+    }
+}

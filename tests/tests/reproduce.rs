@@ -1,0 +1,86 @@
+//! Committed evaluations reproduce: the first episodes of evaluation JSONs under `results/`,
+//! rerun with today's code, give the same per-episode mean speeds bit for bit (the JSONs keep
+//! `episode_mean_speeds`). A change of behaviour anywhere in simulator, belief, search or
+//! network shows up here.
+
+use std::path::PathBuf;
+
+use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_sim::agents::{AgentKind, AgentOptions, BeliefMode, NetKind};
+use zerodrive_sim::eval::{Summary, evaluate};
+
+fn committed(name: &str) -> Summary {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../results")
+        .join(name);
+    Summary::read(&p).unwrap()
+}
+
+fn rerun(file: &str, case: Case, agent: AgentKind, opts: AgentOptions, episodes: usize) {
+    let want = committed(file);
+    let model = GenerativeModel::paper(case);
+    let make = || agent.build_opts(&opts, case).unwrap();
+    let got = evaluate(&model, agent.name(), make, episodes, want.seed, false).unwrap();
+    assert_eq!(
+        got.episode_mean_speeds.len(),
+        episodes,
+        "{file}: episodes run"
+    );
+    for (k, (a, b)) in got
+        .episode_mean_speeds
+        .iter()
+        .zip(&want.episode_mean_speeds)
+        .enumerate()
+    {
+        assert_eq!(a.to_bits(), b.to_bits(), "{file}: episode {k}: {a} vs {b}");
+    }
+}
+
+fn search(belief: BeliefMode) -> AgentOptions {
+    AgentOptions {
+        iterations: 2000,
+        belief,
+        net: NetKind::I8,
+        weights: None,
+    }
+}
+
+#[test]
+fn mcts_nn_continuous_omniscient_reproduces() {
+    rerun(
+        "mcts-nn-continuous-omniscient-i8-n2000.json",
+        Case::Continuous,
+        AgentKind::MctsNn,
+        search(BeliefMode::Omniscient),
+        4,
+    );
+}
+
+#[test]
+fn standard_mcts_continuous_omniscient_reproduces() {
+    rerun(
+        "mcts-continuous-omniscient-n2000.json",
+        Case::Continuous,
+        AgentKind::Mcts,
+        search(BeliefMode::Omniscient),
+        2,
+    );
+}
+
+#[test]
+fn baselines_reproduce() {
+    for (file, case, agent) in [
+        (
+            "baselines/exit-exit-idm.json",
+            Case::Exit,
+            AgentKind::ExitIdm,
+        ),
+        (
+            "baselines/continuous-idm-mobil.json",
+            Case::Continuous,
+            AgentKind::IdmMobil,
+        ),
+    ] {
+        rerun(file, case, agent, AgentOptions::default(), 20);
+    }
+}
