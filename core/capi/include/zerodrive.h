@@ -37,7 +37,8 @@ typedef enum ZdStatus {
   ZD_STATUS_NOT_INITIALISED = 10,
 } ZdStatus;
 
-// The planner the C side holds a pointer to (opaque in the header).
+// The planner the C side holds a pointer to (opaque in the header): the core's deployed
+// controller and a word that says it was initialised.
 typedef struct ZdPlanner ZdPlanner;
 
 // One observed vehicle: a stable track id and its exact physical state.

@@ -1,5 +1,11 @@
 //! The quantised network: int8 weights and activations, int32 accumulators, fixed-point
 //! requantisation ([`super::quantize`]); the two heads dequantise to f32 for softmax/sigmoid.
+//!
+//! Layout for speed, not for different numbers: the int8 weight values (−127…127) are stored
+//! widened to `i16`, and each layer's input has its zero point subtracted once into an `i16`
+//! vector (−255…255), so the inner loop is a plain i16×i16 → i32 dot product. LLVM turns that
+//! into the Cortex-M4's dual 16-bit multiply-accumulate (`smlad`, two MACs per instruction) and
+//! into `pmaddwd` on x86-64; the integers summed are exactly the former `w·(x − z)`.
 
 use super::features::{EMPTY_SLOT, Features, SLOTS};
 use super::quantize::{
@@ -16,8 +22,9 @@ use crate::search::{Evaluation, Evaluator};
 /// One quantised dense layer.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QDense<const OUT: usize, const IN: usize> {
-    /// int8 weights, one row per output channel.
-    pub weight: [[i8; IN]; OUT],
+    /// int8 weight values (−127…127), one row per output channel, stored as `i16` (see the
+    /// module docs).
+    pub weight: [[i16; IN]; OUT],
     /// int32 biases (scale `s_in·s_w[c]`).
     pub bias: [i32; OUT],
     /// Requantisation mantissas `m0` (0 for a head).
@@ -38,29 +45,32 @@ impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
             shift: [0; OUT],
             weight_scale: [0.0; OUT],
         };
+        let mut w8 = [[0i8; IN]; OUT];
         let flat: &[f32] = d.weight.as_flattened();
         quantize_layer(
             flat,
             &d.bias,
             s_in,
             out,
-            q.weight.as_flattened_mut(),
+            w8.as_flattened_mut(),
             &mut q.bias,
             &mut q.multiplier,
             &mut q.shift,
             &mut q.weight_scale,
         );
+        for (row, row8) in q.weight.iter_mut().zip(&w8) {
+            *row = row8.map(i16::from);
+        }
         q
     }
 
+    /// `bias + Σ w·(x − z_in)` per output channel (saturating at the end, as before).
     fn accumulate(&self, x: &[i8; IN], z_in: i32) -> [i32; OUT] {
+        // x − z with x, z in [−128, 127]: within ±255, exact in i16.
+        let xz: [i16; IN] = core::array::from_fn(|i| (x[i] as i32 - z_in) as i16);
         let mut acc = self.bias;
         for (a, row) in acc.iter_mut().zip(&self.weight) {
-            let mut s = 0i32;
-            for (&w, &xi) in row.iter().zip(x) {
-                s += w as i32 * (xi as i32 - z_in);
-            }
-            *a = a.saturating_add(s);
+            *a = a.saturating_add(dot(row, &xz));
         }
         acc
     }
@@ -80,6 +90,16 @@ impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
         let acc = self.accumulate(x, input.zero_point);
         core::array::from_fn(|c| acc[c] as f32 * input.scale * self.weight_scale[c])
     }
+}
+
+/// `Σ w·x` over i16 vectors, in i32 (at most 127·255·IN in magnitude: no overflow for IN < 66 000).
+#[inline]
+fn dot<const IN: usize>(w: &[i16; IN], x: &[i16; IN]) -> i32 {
+    let mut s = 0i32;
+    for (&wi, &xi) in w.iter().zip(x) {
+        s += wi as i32 * xi as i32;
+    }
+    s
 }
 
 /// The whole quantised network.

@@ -41,8 +41,14 @@ pub fn activation_params(min: f32, max: f32) -> ActivationQuant {
 }
 
 /// `clamp(round(x/s) + z, −128, 127)`.
+///
+/// In `f32` throughout, so a single-precision FPU (Cortex-M4F) needs no soft-float `f64`: `x/s` is
+/// an `f32` either way, `roundf` of it equals `round` of its exact `f64` widening, and adding the
+/// zero point is exact while `|round(x/s)| < 2^24`; beyond that both sums are far outside
+/// [−128, 127] and clamp alike (NaN stays NaN and casts to 0 in both). Bit-identical to the former
+/// `f64` formulation.
 pub fn quantize_activation(x: f32, q: ActivationQuant) -> i8 {
-    let v = libm::round((x / q.scale) as f64) + q.zero_point as f64;
+    let v = libm::roundf(x / q.scale) + q.zero_point as f32;
     v.clamp(-128.0, 127.0) as i8
 }
 
