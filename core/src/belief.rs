@@ -362,28 +362,39 @@ impl<const M: usize> ParticleFilter<M> {
         track.particles = self.scratch;
 
         // 2–3. Predict and weight.
-        let mut drivers = prev_drivers.clone();
-        let mut scene = prev_scene.clone();
+        // The vehicle's neighbourhood does not depend on its own driver: find it once per track
+        // (MOBIL's surroundings on both sides, and the leader after each possible lateral
+        // move), then evaluate every particle against it. The particles differ only in the
+        // driver, so this is the same arithmetic as stepping a scene copy per particle.
         let me = *prev_scene.vehicle(i);
+        let sides = mobil::both_sides(prev_scene, prev_drivers, p, i);
+        let mut scene = prev_scene.clone();
+        let mut after = |dir: Option<i8>| {
+            let mut v = me;
+            if let Some(dir) = dir {
+                v.shift_lateral(dir);
+            }
+            *scene.vehicle_mut(i) = v;
+            let leader = scene.leader(i, p).map(|l| Leader { gap: l.gap, v: l.v });
+            (v.half_lane, leader)
+        };
+        let stay = after(None);
+        let right = after(Some(-1));
+        let left = after(Some(1));
+        let forced = me.is_between_lanes().then(|| after(Some(me.lane_change)));
         let inv_two_var = 1.0 / (2.0 * p.sigma_vel * p.sigma_vel).max(1e-12);
         let ln_gamma_lane = libm::logf(GAMMA_LANE);
         let mut max_log = f32::NEG_INFINITY;
         for k in 0..M {
             let driver = DriverParams::from_array(decode(&track.particles[k]));
-            if let Some(d) = drivers.others.get_mut(i - 1) {
-                *d = driver;
-            }
-            *scene.vehicle_mut(i) = me;
-            let dir = if me.is_between_lanes() {
-                Some(me.lane_change)
-            } else {
-                mobil::decide(&scene, &drivers, p, i)
+            let (predicted_lane, leader) = match forced {
+                Some(f) => f,
+                None => match mobil::decide_with(&sides, &driver) {
+                    None => stay,
+                    Some(d) if d < 0 => right,
+                    Some(_) => left,
+                },
             };
-            if let Some(dir) = dir {
-                scene.vehicle_mut(i).shift_lateral(dir);
-            }
-            let predicted_lane = scene.vehicle(i).half_lane;
-            let leader = scene.leader(i, p).map(|l| Leader { gap: l.gap, v: l.v });
             let a = idm::acceleration(&driver, me.v, leader) + p.sigma_vel / p.dt * rng.normal();
             let (_, v_pred) = integrate(me.v, a.max(-p.b_max), p.dt);
             let dv = observed.v - v_pred;

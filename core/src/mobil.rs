@@ -12,7 +12,7 @@
 //! leader in the target lane.
 
 use crate::idm::{self, Leader};
-use crate::params::Params;
+use crate::params::{DriverParams, Params};
 use crate::scene::{Drivers, MAX_HALF_LANE, Neighbour, Scene};
 
 /// The two numbers MOBIL computes for one candidate change.
@@ -52,15 +52,41 @@ fn as_leader_of(scene: &Scene, r: usize, f: Neighbour) -> Neighbour {
     }
 }
 
-/// Evaluates a change of vehicle `r` from its lane to the adjacent lane in direction `dir`
-/// (`+1` left, `-1` right). `None` when `r` is between lanes or the target is off the road.
-pub fn evaluate(
+/// What MOBIL needs to know about the surroundings of vehicle `r` for a change in one direction,
+/// apart from `r`'s own driver: `r`'s leaders now and in the target lane, the new follower's
+/// acceleration `ã_n` behind `r`, and the followers' summed gain `(ã_n − a_n) + (ã_o − a_o)`.
+///
+/// Split from [`Surroundings::evaluate`] so that the particle filter, which asks MOBIL the same
+/// question for hundreds of candidate drivers of one vehicle in one scene, finds the neighbours
+/// and the followers' accelerations once per track instead of once per particle. Evaluating is
+/// the same arithmetic in the same order as evaluating in one go.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Surroundings {
+    /// Speed of `r`.
+    v: f32,
+    /// `r`'s leader in its own lane.
+    leader_own: Option<Leader>,
+    /// `r`'s leader in the target lane.
+    leader_target: Option<Leader>,
+    /// `ã_n`, the new follower's acceleration behind `r` (none: no new follower).
+    new_follower_accel: Option<f32>,
+    /// `(ã_n − a_n) + (ã_o − a_o)`, each term present only if that follower exists.
+    follower_gain: f32,
+}
+
+fn as_idm_leader(n: Option<Neighbour>) -> Option<Leader> {
+    n.map(|l| Leader { gap: l.gap, v: l.v })
+}
+
+/// The surroundings of vehicle `r` for a change in direction `dir` (`+1` left, `-1` right).
+/// `None` when `r` is between lanes or the target is off the road.
+pub fn surroundings(
     scene: &Scene,
     drivers: &Drivers,
     params: &Params,
     r: usize,
     dir: i8,
-) -> Option<LaneChangeEvaluation> {
+) -> Option<Surroundings> {
     let me = scene.vehicle(r);
     if me.is_between_lanes() {
         return None;
@@ -70,22 +96,10 @@ pub fn evaluate(
         return None;
     }
     let (lane, target) = (me.half_lane / 2, (target_half / 2) as u8);
-    let driver = drivers.driver(scene, r);
+    let leader_own = as_idm_leader(scene.leader_in_lane(r, lane, None, params));
+    let leader_target = as_idm_leader(scene.leader_in_lane(r, target, None, params));
 
-    let a_e = idm_towards(
-        scene,
-        drivers,
-        r,
-        scene.leader_in_lane(r, lane, None, params),
-    );
-    let a_e_new = idm_towards(
-        scene,
-        drivers,
-        r,
-        scene.leader_in_lane(r, target, None, params),
-    );
-
-    let (mut safe, mut follower_gain) = (true, 0.0);
+    let (mut new_follower_accel, mut follower_gain) = (None, 0.0);
     if let Some(n) = scene.follower_in_lane(r, target, None, params) {
         let a_n_new = idm_towards(scene, drivers, n.index, Some(as_leader_of(scene, r, n)));
         let a_n = idm_towards(
@@ -94,7 +108,7 @@ pub fn evaluate(
             n.index,
             scene.leader_in_lane(n.index, target, Some(r), params),
         );
-        safe = a_n_new > -driver.b_safe;
+        new_follower_accel = Some(a_n_new);
         follower_gain += a_n_new - a_n;
     }
     if let Some(o) = scene.follower_in_lane(r, lane, None, params) {
@@ -107,19 +121,64 @@ pub fn evaluate(
         );
         follower_gain += a_o_new - a_o;
     }
-    Some(LaneChangeEvaluation {
-        safe,
-        incentive: a_e_new - a_e + driver.politeness * follower_gain,
-        threshold: driver.a_threshold,
+    Some(Surroundings {
+        v: me.v,
+        leader_own,
+        leader_target,
+        new_follower_accel,
+        follower_gain,
     })
 }
 
-/// MOBIL's decision for vehicle `r`: the direction of the change it makes (`+1` left, `-1`
-/// right), or `None` to stay. Between lanes it is `None`: the ongoing change simply completes.
+impl Surroundings {
+    /// MOBIL's verdict for the change if `r` were driven by `driver`.
+    pub fn evaluate(&self, driver: &DriverParams) -> LaneChangeEvaluation {
+        let a_e = idm::acceleration(driver, self.v, self.leader_own);
+        let a_e_new = idm::acceleration(driver, self.v, self.leader_target);
+        LaneChangeEvaluation {
+            safe: self.new_follower_accel.is_none_or(|a| a > -driver.b_safe),
+            incentive: a_e_new - a_e + driver.politeness * self.follower_gain,
+            threshold: driver.a_threshold,
+        }
+    }
+}
+
+/// Evaluates a change of vehicle `r` from its lane to the adjacent lane in direction `dir`
+/// (`+1` left, `-1` right). `None` when `r` is between lanes or the target is off the road.
+pub fn evaluate(
+    scene: &Scene,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+    dir: i8,
+) -> Option<LaneChangeEvaluation> {
+    surroundings(scene, drivers, params, r, dir).map(|s| s.evaluate(&drivers.driver(scene, r)))
+}
+
+/// Both sides' surroundings of vehicle `r`, right (`-1`) first, as [`decide_with`] takes them.
+pub fn both_sides(
+    scene: &Scene,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+) -> [Option<Surroundings>; 2] {
+    [-1i8, 1].map(|dir| surroundings(scene, drivers, params, r, dir))
+}
+
+/// MOBIL's decision for vehicle `r`: `Some(dir)` to start a change, `None` to stay.
 pub fn decide(scene: &Scene, drivers: &Drivers, params: &Params, r: usize) -> Option<i8> {
+    decide_with(
+        &both_sides(scene, drivers, params, r),
+        &drivers.driver(scene, r),
+    )
+}
+
+/// MOBIL's decision from precomputed surroundings ([`both_sides`]) for `driver`: the wanted
+/// side with the larger incentive; on an exact tie, right.
+pub fn decide_with(sides: &[Option<Surroundings>; 2], driver: &DriverParams) -> Option<i8> {
     let mut best: Option<(i8, f32)> = None;
-    for dir in [-1i8, 1] {
-        if let Some(e) = evaluate(scene, drivers, params, r, dir) {
+    for (dir, side) in [-1i8, 1].into_iter().zip(sides) {
+        if let Some(e) = side.map(|s| s.evaluate(driver)) {
             if e.wanted() && best.is_none_or(|(_, g)| e.incentive > g) {
                 best = Some((dir, e.incentive));
             }
@@ -131,7 +190,6 @@ pub fn decide(scene: &Scene, drivers: &Drivers, params: &Params, r: usize) -> Op
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::DriverParams;
     use crate::scene::{AccState, VehicleState};
 
     /// A surrounding car (index 1) in lane 1 at x = 0, 20 m/s, normal driver.

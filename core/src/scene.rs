@@ -71,8 +71,8 @@ impl VehicleState {
 
     /// Whether the vehicle occupies `lane`.
     pub fn occupies(&self, lane: u8) -> bool {
-        let (lo, hi) = self.lanes();
-        lane == lo || lane == hi
+        // lanes() == (h/2, ⌈h/2⌉) contains `lane` exactly when h ∈ {2·lane − 1, 2·lane, 2·lane + 1}.
+        (self.half_lane as i16 - 2 * lane as i16).unsigned_abs() <= 1
     }
 
     /// Moves half a lane in direction `dir` (`+1` left, `-1` right), staying on the road;
@@ -239,12 +239,6 @@ impl Scene {
         Ok(())
     }
 
-    /// Whether `j` is ahead of `r` in the strict order (x, index).
-    fn is_ahead(&self, j: usize, r: usize) -> bool {
-        let (xj, xr) = (self.vehicle(j).x, self.vehicle(r).x);
-        xj > xr || (xj == xr && j > r)
-    }
-
     /// The nearest vehicle in `lane` ahead of vehicle `r` (whatever lane `r` is in), ignoring `r`
     /// itself and `skip`. Used both for actual leaders and for "if `r` were in that lane".
     pub fn leader_in_lane(
@@ -276,25 +270,32 @@ impl Scene {
         params: &Params,
         ahead: bool,
     ) -> Option<Neighbour> {
+        // The hot loop of MOBIL (a handful of calls per car per step): one pass over the
+        // vehicles in index order, comparing (x, index) keys held in registers, with no
+        // bounds-checked lookups.
         let xr = self.vehicle(r).x;
-        let mut best: Option<usize> = None;
-        for j in 0..self.len() {
-            if j == r || Some(j) == skip || !self.vehicle(j).occupies(lane) {
+        let skip = skip.unwrap_or(usize::MAX);
+        // Whether key (x, i) is after key (y, j) in the order (x, index).
+        let after = |x: f32, i: usize, y: f32, j: usize| x > y || (x == y && i > j);
+        let mut best: Option<(usize, f32)> = None;
+        for (j, v) in core::iter::once(&self.ego).chain(&self.others).enumerate() {
+            if j == r || j == skip || !v.occupies(lane) {
                 continue;
             }
-            if self.is_ahead(j, r) != ahead {
+            let xj = v.x;
+            if after(xj, j, xr, r) != ahead {
                 continue;
             }
             // Nearest ahead is the smallest (x, index) ahead of r; nearest behind the largest.
             let better = match best {
                 None => true,
-                Some(b) => self.is_ahead(b, j) == ahead,
+                Some((b, xb)) => after(xb, b, xj, j) == ahead,
             };
             if better {
-                best = Some(j);
+                best = Some((j, xj));
             }
         }
-        best.map(|j| {
+        best.map(|(j, _)| {
             let vj = self.vehicle(j);
             let half = 0.5 * (self.length(j, params) + self.length(r, params));
             let gap = if ahead {
