@@ -121,7 +121,8 @@ fn emit_case(out: &mut String, case: &str, file: &weights_format::WeightsFile) {
             &mut m,
             &mut r,
             &mut sc,
-        );
+        )
+        .unwrap_or_else(|e| panic!("zerodrive-core: layer {name}: {e}"));
         let _ = writeln!(
             out,
             "    {name}: QDense {{ weight: {}, bias: {}, multiplier: {}, shift: {}, weight_scale: {} }},",

@@ -267,6 +267,13 @@ impl<const M: usize> ParticleFilter<M> {
 
         // Drivers of the previous scene, fixed before any track moves.
         let previous_drivers = self.most_likely_drivers();
+        // Free the tracks of vehicles no longer observed before placing new ones, so a new
+        // vehicle always finds a slot (at most N_max vehicles are observed, N_max slots exist).
+        for t in self.tracks.iter_mut() {
+            if t.active && !obs.vehicles.iter().any(|v| v.id == t.id) {
+                t.active = false;
+            }
+        }
         let mut seen = [false; N_MAX];
         for (j, v) in obs.vehicles.iter().enumerate() {
             let slot = match self.tracks.iter().position(|t| t.active && t.id == v.id) {
@@ -276,7 +283,8 @@ impl<const M: usize> ParticleFilter<M> {
                         self.seed_track(s, v.id, &mut rng);
                         s
                     }
-                    // Cannot happen (at most N_max vehicles, N_max slots), but never panic.
+                    // Cannot happen: stale tracks were freed above, and an observation holds at
+                    // most N_max vehicles with distinct ids. Never panic all the same.
                     None => continue,
                 },
             };

@@ -74,6 +74,8 @@ pub enum Error {
     NoObservation,
     /// A [`crate::controller::Controller`] was used before `configure`.
     NotConfigured,
+    /// More iterations (tree nodes) than a search tree can address, [`crate::search::Budget::MAX_ITERATIONS`].
+    TooManyIterations,
 }
 
 impl fmt::Display for Error {
@@ -97,6 +99,11 @@ impl fmt::Display for Error {
             Error::DuplicateTrackId => write!(f, "two observed vehicles share a track id"),
             Error::NoObservation => write!(f, "no observation has been taken in yet"),
             Error::NotConfigured => write!(f, "the controller has not been configured"),
+            Error::TooManyIterations => write!(
+                f,
+                "more than {} iterations: a search tree holds at most 65 535 nodes",
+                crate::search::Budget::MAX_ITERATIONS
+            ),
         }
     }
 }

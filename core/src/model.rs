@@ -117,6 +117,12 @@ impl GenerativeModel {
         }
     }
 
+    /// Whether `scene` is terminal: flagged so, or, in the exit case, the ego at or past
+    /// `x_exit` (an observed state cannot carry the flag, so the position decides).
+    pub fn is_terminal(&self, scene: &Scene) -> bool {
+        scene.terminal || (self.case == Case::Exit && scene.ego.x >= self.params.x_exit)
+    }
+
     /// The model's parameters.
     pub fn params(&self) -> &Params {
         &self.params

@@ -291,10 +291,27 @@ pub fn paired(a: &Summary, b: &Summary) -> Result<Paired, String> {
             a.case, a.seed, a.episodes, b.case, b.seed, b.episodes
         ));
     }
-    let (sa, sb) = (&a.episode_mean_speeds, &b.episode_mean_speeds);
-    if sa.len() != a.episodes || sb.len() != b.episodes {
-        return Err("an evaluation lacks episode_mean_speeds (rerun it to keep them)".into());
+    if a.episodes == 0 {
+        return Err("the evaluations hold no episode: nothing to compare".into());
     }
+    for s in [a, b] {
+        match s.episode_mean_speeds.len() {
+            0 => {
+                return Err(format!(
+                    "the {} evaluation lacks episode_mean_speeds (rerun it to keep them)",
+                    s.agent
+                ));
+            }
+            n if n != s.episodes => {
+                return Err(format!(
+                    "the {} evaluation is damaged: {n} per-episode speeds for {} episodes",
+                    s.agent, s.episodes
+                ));
+            }
+            _ => {}
+        }
+    }
+    let (sa, sb) = (&a.episode_mean_speeds, &b.episode_mean_speeds);
     let diffs: Vec<f64> = sa.iter().zip(sb).map(|(x, y)| x - y).collect();
     let (mean, stderr) = mean_stderr(&diffs);
     Ok(Paired {

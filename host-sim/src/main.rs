@@ -60,7 +60,7 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Iterations per decision.
-        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..=65534))]
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
         iterations: u32,
         /// Output file.
         #[arg(long)]
@@ -97,7 +97,7 @@ enum Command {
         #[arg(long, default_value_t = 0.5)]
         margin: f64,
         /// Iterations per decision.
-        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
         iterations: u32,
         /// Print one JSON object on stdout.
         #[arg(long)]
@@ -126,7 +126,7 @@ enum Command {
         #[arg(long, default_value_t = 4)]
         scenario_runs: u64,
         /// Search iterations per decision.
-        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
         iterations: u32,
         /// Where to draw episode 0.
         #[arg(long, default_value = "demo-exit.svg")]
@@ -237,7 +237,7 @@ enum Command {
         #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u64).range(1..))]
         runs: u64,
         /// Search iterations per decision (mcts, mcts-nn).
-        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
         iterations: u32,
         /// Also draw the first run as SVG.
         #[arg(long)]
@@ -260,16 +260,17 @@ enum Command {
         /// Evaluation seed: the same seed gives the same episodes and numbers, bit for bit.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Search iterations per decision (mcts, mcts-nn), the paper's n.
-        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
-        iterations: u32,
+        /// Search iterations per decision (mcts, mcts-nn), the paper's n [default: 2000].
+        #[arg(long, value_parser = parse_iterations)]
+        iterations: Option<u32>,
         /// What the search starts from (mcts, mcts-nn): the whole true state, the observation
-        /// with true drivers, or the observation with the particle filter's drivers.
-        #[arg(long, value_enum, default_value_t = BeliefMode::TrueState)]
-        belief: BeliefMode,
-        /// Forward pass of mcts-nn: int8 (the deployed path) or f32.
-        #[arg(long, value_enum, default_value_t = NetKind::I8)]
-        net: NetKind,
+        /// with true drivers, or the observation with the particle filter's drivers
+        /// [default: true-state].
+        #[arg(long, value_enum)]
+        belief: Option<BeliefMode>,
+        /// Forward pass of mcts-nn: int8 (the deployed path) or f32 [default: i8].
+        #[arg(long, value_enum)]
+        net: Option<NetKind>,
         /// Weights file for mcts-nn instead of the weights baked into the core.
         #[arg(long)]
         weights: Option<PathBuf>,
@@ -303,12 +304,38 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         episode: u64,
         /// Search iterations per decision (mcts, mcts-nn).
-        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = clap::value_parser!(u32).range(1..))]
+        #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
         iterations: u32,
         /// Output SVG file.
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// Parses `--iterations`: 1 … [`Budget::MAX_ITERATIONS`], the most a search tree (65 535 nodes,
+/// `u16` links) can use — anything larger would only allocate memory the tree cannot address.
+fn parse_iterations(s: &str) -> Result<u32, String> {
+    let max = zerodrive_core::search::Budget::MAX_ITERATIONS;
+    match s.parse::<u64>() {
+        Ok(n) if (1..=max as u64).contains(&n) => Ok(n as u32),
+        _ => Err(format!(
+            "{s:?} is not an iteration count of 1 … {max} (a search tree holds at most 65 535 nodes)"
+        )),
+    }
+}
+
+/// A flag's name, whether it was given, and which agents it applies to.
+type FlagUse<'a> = (&'a str, bool, fn(AgentKind) -> bool);
+
+/// Refuses the flags given that do not apply to `agent`, so a typo like `eval --agent idm
+/// --weights w.safetensors` is not silently ignored.
+fn refuse_inapplicable(agent: AgentKind, flags: &[FlagUse<'_>]) -> Result<(), String> {
+    for (flag, given, applies) in flags {
+        if *given && !applies(agent) {
+            return Err(format!("{flag} does not apply to agent {}", agent.name()));
+        }
+    }
+    Ok(())
 }
 
 /// Options of `zerodrive train` (defaults: the paper's, SPEC §5–6).
@@ -334,7 +361,7 @@ struct TrainArgs {
     #[arg(long)]
     resume: bool,
     /// Search iterations per self-play decision, the paper's n.
-    #[arg(long, default_value_t = DEFAULT_ITERATIONS)]
+    #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
     iterations: u32,
     /// Episodes played with one network version (in parallel).
     #[arg(long, default_value_t = 8)]
@@ -352,7 +379,7 @@ struct TrainArgs {
     #[arg(long, default_value_t = 100)]
     eval_episodes: usize,
     /// Search iterations per evaluation decision.
-    #[arg(long, default_value_t = DEFAULT_ITERATIONS)]
+    #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
     eval_iterations: u32,
     /// Belief modes of the evaluations.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [BeliefMode::Omniscient, BeliefMode::Pf])]
@@ -574,6 +601,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 seed,
                 episodes,
                 source_commit: zerodrive_sim::weights_io::source_commit(),
+                frames: None, // counted by `record`
             };
             let n = zerodrive_sim::hil::record(&header, &out)?;
             eprintln!("wrote {} ({n} frames)", out.display());
@@ -586,6 +614,13 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Replay { log, via, json } => {
             let exe = std::env::current_exe().map_err(|e| e.to_string())?;
             let r = zerodrive_sim::hil::replay(&log, via, &exe)?;
+            if r.decided == 0 {
+                return Err(format!(
+                    "{}: none of its {} frames holds a decision (every one was refused): nothing was checked",
+                    log.display(),
+                    r.frames
+                ));
+            }
             if json {
                 println!("{}", serde_json::to_string(&r).map_err(|e| e.to_string())?);
             } else {
@@ -748,11 +783,24 @@ fn run(cli: Cli) -> Result<(), String> {
             if episodes == 0 {
                 return Err("--episodes must be at least 1".into());
             }
+            refuse_inapplicable(
+                agent,
+                &[
+                    ("--iterations", iterations.is_some(), AgentKind::is_search),
+                    ("--belief", belief.is_some(), AgentKind::is_search),
+                    ("--net", net.is_some(), |a| a == AgentKind::MctsNn),
+                    ("--weights", weights.is_some(), |a| a == AgentKind::MctsNn),
+                ],
+            )?;
+            let (iterations, belief) = (
+                iterations.unwrap_or(DEFAULT_ITERATIONS),
+                belief.unwrap_or(BeliefMode::TrueState),
+            );
             let model = GenerativeModel::paper(case.into());
             let opts = AgentOptions {
                 iterations,
                 belief,
-                net,
+                net: net.unwrap_or_default(),
                 weights,
             };
             // Fail on a bad weights file once, before the parallel run.

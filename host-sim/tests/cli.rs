@@ -391,3 +391,140 @@ fn compare_pairs_episodes_and_refuses_different_ones() {
     }
     let _ = std::fs::remove_dir_all(dir);
 }
+
+fn refused(args: &[&str], needle: &str) {
+    let out = zerodrive(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(err.contains(needle), "{args:?}: {err}");
+}
+
+/// M10 row 1: an iteration count the tree cannot use is refused with the limit named, on every
+/// command that searches (it used to abort allocating 1.5 TB).
+#[test]
+fn absurd_iteration_counts_are_refused_naming_the_limit() {
+    let huge = "4294967295";
+    for args in [
+        vec![
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            "mcts-nn",
+            "--iterations",
+            huge,
+        ],
+        vec!["demo", "--iterations", huge],
+        vec![
+            "render",
+            "--case",
+            "exit",
+            "--agent",
+            "mcts",
+            "--iterations",
+            huge,
+            "--out",
+            "/tmp/x.svg",
+        ],
+        vec![
+            "scenario",
+            "exit-special",
+            "--agent",
+            "mcts-nn",
+            "--iterations",
+            huge,
+        ],
+        vec!["budget", "--iterations", huge],
+        vec![
+            "record",
+            "--case",
+            "exit",
+            "--iterations",
+            huge,
+            "--out",
+            "/tmp/x.zdlog",
+        ],
+        vec![
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            "mcts",
+            "--iterations",
+            "65535",
+        ],
+    ] {
+        refused(&args, "65534");
+    }
+}
+
+/// M10 row 11: flags that do not apply to the agent are refused, not ignored.
+#[test]
+fn flags_that_do_not_apply_to_the_agent_are_refused() {
+    let base = ["eval", "--case", "exit", "--episodes", "1"];
+    for (agent, flag, value) in [
+        ("idm", "--weights", "/nonexistent"),
+        ("idm", "--belief", "pf"),
+        ("exit-idm", "--net", "f32"),
+        ("idm-mobil", "--iterations", "10"),
+        ("mcts", "--weights", "/nonexistent"),
+        ("mcts", "--net", "f32"),
+    ] {
+        let mut args = base.to_vec();
+        args.extend(["--agent", agent, flag, value]);
+        refused(&args, &format!("{flag} does not apply to agent {agent}"));
+    }
+}
+
+/// M10 rows 10 and 15: nothing-to-check inputs are refused.
+#[test]
+fn empty_work_is_refused() {
+    refused(
+        &[
+            "record",
+            "--case",
+            "exit",
+            "--episodes",
+            "0",
+            "--iterations",
+            "5",
+            "--out",
+            "/tmp/never.zdlog",
+        ],
+        "at least 1",
+    );
+    let dir = std::env::temp_dir().join(format!("zerodrive-cli-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = zerodrive(&[
+        "eval",
+        "--case",
+        "continuous",
+        "--agent",
+        "idm",
+        "--episodes",
+        "3",
+        "--json",
+    ]);
+    assert!(out.status.success());
+    let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let good = dir.join("good.json");
+    std::fs::write(&good, v.to_string()).unwrap();
+    // A per-episode list shorter than the episode count.
+    v["episode_mean_speeds"].as_array_mut().unwrap().pop();
+    let short = dir.join("short.json");
+    std::fs::write(&short, v.to_string()).unwrap();
+    refused(
+        &["compare", good.to_str().unwrap(), short.to_str().unwrap()],
+        "2 per-episode speeds for 3 episodes",
+    );
+    // No episodes at all.
+    v["episodes"] = 0.into();
+    v["episode_mean_speeds"] = serde_json::json!([]);
+    let none = dir.join("none.json");
+    std::fs::write(&none, v.to_string()).unwrap();
+    refused(
+        &["compare", none.to_str().unwrap(), none.to_str().unwrap()],
+        "no episode",
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}

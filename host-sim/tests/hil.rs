@@ -22,6 +22,7 @@ fn header(episodes: u64) -> LogHeader {
         seed: 1,
         episodes,
         source_commit: "test".into(),
+        frames: None,
     }
 }
 
@@ -125,11 +126,81 @@ fn damaged_logs_name_the_frame() {
     write_frame(&mut b, &"not a frame").unwrap();
     let e = read(&b);
     assert!(matches!(e, LogError::Decode { frame: 1, .. }), "{e}");
+    // M10 row 2: cut exactly at a frame boundary (after frame 1): the header's count catches it.
+    let e = read(&good[..frame2]);
+    assert!(matches!(e, LogError::MissingFrames { found: 1, .. }), "{e}");
+    assert!(e.to_string().starts_with("frame 2: missing"), "{e}");
+    // M10 row 9: a valid CRC over a payload with bytes after its value, and a megabyte of zeros.
+    let (h, fs) = read_log(&mut Cursor::new(&good)).unwrap();
+    for payload in [
+        {
+            let mut p = postcard::to_stdvec(&fs[0]).unwrap();
+            p.push(0);
+            p
+        },
+        vec![0u8; 1 << 20],
+    ] {
+        let mut b = Vec::new();
+        log::write_header(&mut b, &h).unwrap();
+        b.extend((payload.len() as u32).to_le_bytes());
+        b.extend(crc32fast::hash(&payload).to_le_bytes());
+        b.extend(&payload);
+        let e = read(&b);
+        assert!(matches!(e, LogError::Decode { frame: 1, .. }), "{e}");
+    }
     // replay reports the file and the frame.
     let cut = dir.join("cut.zdlog");
     std::fs::write(&cut, &good[..frame2 + 20]).unwrap();
     let e = replay(&cut, Via::Inproc, &exe()).unwrap_err();
     assert!(e.contains("cut.zdlog") && e.contains("frame 2"), "{e}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// M10 rows 1 and 10: an ECU asked for 2^32 − 1 iterations answers with an error naming the
+/// limit and keeps serving; a log whose every frame is a refusal checks nothing and is refused.
+#[test]
+fn absurd_configuration_and_empty_logs_are_refused() {
+    let mut huge = header(1);
+    huge.iterations = u32::MAX;
+    let mut input = Vec::new();
+    write_frame(&mut input, &Request::Configure(huge)).unwrap();
+    write_frame(&mut input, &Request::Configure(header(1))).unwrap();
+    write_frame(&mut input, &Request::Shutdown).unwrap();
+    let mut output = Vec::new();
+    serve(Cursor::new(input), &mut output).unwrap();
+    let mut r = Cursor::new(output);
+    match log::read_frame::<_, Response>(&mut r, 1).unwrap().unwrap() {
+        Response::Error(e) => assert!(e.contains("65534"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        log::read_frame::<_, Response>(&mut r, 2).unwrap().unwrap(),
+        Response::Ready
+    );
+
+    let dir = scratch("refused");
+    let path = dir.join("drive.zdlog");
+    record(&header(1), &path).unwrap();
+    let (h, mut fs) = read_log(&mut std::io::BufReader::new(
+        std::fs::File::open(&path).unwrap(),
+    ))
+    .unwrap();
+    for f in fs.iter_mut() {
+        f.decision = Err("refused".into());
+    }
+    let mut w = Vec::new();
+    log::write_header(&mut w, &h).unwrap();
+    for f in &fs {
+        write_frame(&mut w, f).unwrap();
+    }
+    let refused = dir.join("refused.zdlog");
+    std::fs::write(&refused, w).unwrap();
+    let out = std::process::Command::new(exe())
+        .args(["replay", refused.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nothing was checked"));
     let _ = std::fs::remove_dir_all(dir);
 }
 

@@ -162,3 +162,29 @@ fn same_seed_same_belief() {
     assert_eq!(run(5), run(5));
     assert_ne!(run(5), run(6));
 }
+
+/// M10 row 13: twenty tracked vehicles, then twenty new ids in one observation. The stale
+/// tracks must be freed before the new ones are placed, so every new vehicle gets a track (and
+/// its own particles) at once, with one observation counted.
+#[test]
+fn a_whole_new_set_of_vehicles_gets_tracks_at_once() {
+    let model = GenerativeModel::paper(Case::Continuous);
+    let mut f = Box::new(PaperFilter::new());
+    f.reseed(5);
+    let first: Vec<_> = (0..N_MAX as u32)
+        .map(|k| car(k, -95.0 + 10.0 * k as f32, 22.0))
+        .collect();
+    f.observe(&obs(0.0, &first), &model).unwrap();
+    assert_eq!(f.tracks().count(), N_MAX);
+    let second: Vec<_> = (0..N_MAX as u32)
+        .map(|k| car(100 + k, -94.0 + 10.0 * k as f32, 22.0))
+        .collect();
+    f.observe(&obs(16.0, &second), &model).unwrap();
+    assert_eq!(f.tracks().count(), N_MAX, "every new vehicle is tracked");
+    for k in 0..N_MAX as u32 {
+        let t = f.track(100 + k).expect("a track for every new id");
+        assert_eq!(t.observations(), 1, "track {k}");
+        assert!(f.track(k).is_none(), "stale track {k} freed");
+    }
+    assert_sane(&f);
+}

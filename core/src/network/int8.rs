@@ -47,7 +47,8 @@ impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
         };
         let mut w8 = [[0i8; IN]; OUT];
         let flat: &[f32] = d.weight.as_flattened();
-        quantize_layer(
+        // The shapes are the const generics of `Dense` and `Self`: they always fit.
+        let _fits = quantize_layer(
             flat,
             &d.bias,
             s_in,

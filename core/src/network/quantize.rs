@@ -117,9 +117,26 @@ pub fn requantize(acc: i32, m0: i32, r: i32) -> i32 {
     v.clamp(i32::MIN as i64, i32::MAX as i64) as i32
 }
 
+/// The slices given to [`quantize_layer`] do not fit together: `weight` is not `out × in` for
+/// `out = bias.len()`, or an output slice is shorter than the layer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LayerShapeError;
+
+impl core::fmt::Display for LayerShapeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "layer shapes do not fit: weight must be bias.len() × in, outputs at least as long"
+        )
+    }
+}
+
+impl core::error::Error for LayerShapeError {}
+
 /// Quantises one dense layer (`weight` row-major `[out][in]`, `in` = `weight.len()/bias.len()`)
 /// whose input has scale `s_in`; with `out_q` the multipliers requantise into that tensor, without
-/// (a head) they are left 0 and the head dequantises with `w_scale`. Writes `out`-long slices.
+/// (a head) they are left 0 and the head dequantises with `w_scale`. Writes `out`-long slices;
+/// slices that do not fit are refused with [`LayerShapeError`] before anything is written.
 #[allow(clippy::too_many_arguments)]
 pub fn quantize_layer(
     weight: &[f32],
@@ -131,9 +148,17 @@ pub fn quantize_layer(
     m_out: &mut [i32],
     r_out: &mut [i32],
     scale_out: &mut [f32],
-) {
+) -> Result<(), LayerShapeError> {
     let outs = bias.len();
     let ins = weight.len().checked_div(outs).unwrap_or(0);
+    let fits = ins * outs == weight.len()
+        && w_out.len() >= weight.len()
+        && [b_out.len(), m_out.len(), r_out.len(), scale_out.len()]
+            .iter()
+            .all(|&n| n >= outs);
+    if !fits {
+        return Err(LayerShapeError);
+    }
     for c in 0..outs {
         let row = &weight[c * ins..(c + 1) * ins];
         let s_w = weight_scale(row);
@@ -148,5 +173,82 @@ pub fn quantize_layer(
         };
         m_out[c] = m0;
         r_out[c] = r;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// M10 row 14: slices that do not fit are a typed error, not a panic, and nothing is written.
+    #[test]
+    fn misfitting_slices_are_refused() {
+        let (w, b) = ([0.5f32; 6], [0.1f32; 2]); // 2 × 3
+        let (mut wq, mut bq, mut m, mut r, mut sc) =
+            ([7i8; 6], [7i32; 2], [7i32; 2], [7i32; 2], [7.0f32; 2]);
+        assert_eq!(
+            quantize_layer(&w, &b, 0.1, None, &mut wq, &mut bq, &mut m, &mut r, &mut sc),
+            Ok(())
+        );
+        let (mut short_w, mut short_b) = ([7i8; 5], [7i32; 1]);
+        assert_eq!(
+            quantize_layer(
+                &w,
+                &b,
+                0.1,
+                None,
+                &mut short_w,
+                &mut bq,
+                &mut m,
+                &mut r,
+                &mut sc
+            ),
+            Err(LayerShapeError)
+        );
+        assert_eq!(short_w, [7; 5], "nothing written");
+        assert_eq!(
+            quantize_layer(
+                &w,
+                &b,
+                0.1,
+                None,
+                &mut wq,
+                &mut short_b,
+                &mut m,
+                &mut r,
+                &mut sc
+            ),
+            Err(LayerShapeError)
+        );
+        // weight not a multiple of bias.len(), and an empty bias with weights.
+        assert!(
+            quantize_layer(
+                &w[..5],
+                &b,
+                0.1,
+                None,
+                &mut wq,
+                &mut bq,
+                &mut m,
+                &mut r,
+                &mut sc
+            )
+            .is_err()
+        );
+        assert!(
+            quantize_layer(
+                &w,
+                &[],
+                0.1,
+                None,
+                &mut wq,
+                &mut bq,
+                &mut m,
+                &mut r,
+                &mut sc
+            )
+            .is_err()
+        );
     }
 }

@@ -19,6 +19,22 @@ use crate::rng::Rng;
 use super::tree::{SearchState, Tree};
 use super::{Evaluation, Evaluator, Problem};
 
+/// Largest magnitude a leaf value may have. Far beyond any return of the model (at most
+/// `(1 + exit reward)/(1 − γ)` = 400 at the paper's parameters), yet small enough that sums over
+/// the 65 535 visits a tree can hold stay finite in `f32`.
+pub const MAX_VALUE: f32 = 1.0e6;
+
+/// An evaluator's or rollout's value made safe for the backup: NaN becomes 0, everything else
+/// is clamped to ±[`MAX_VALUE`] (so `f32::MIN` or ±∞ from a broken evaluator cannot make `Q` or
+/// the root value infinite). Values of the real evaluators are far inside and pass unchanged.
+pub fn sanitize_value(value: f32) -> f32 {
+    if value.is_nan() {
+        0.0
+    } else {
+        value.clamp(-MAX_VALUE, MAX_VALUE)
+    }
+}
+
 /// Longest path of one iteration; a deeper node is treated as a leaf valued by its `V(s)`.
 pub const MAX_DEPTH: usize = 64;
 
@@ -219,7 +235,7 @@ impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tr
                 rollout(problem, &node.state, steps, rng)
             }
         };
-        let value = if value.is_finite() { value } else { 0.0 };
+        let value = sanitize_value(value);
         if let Some(node) = self.get_mut(i as usize) {
             node.legal = legal;
             node.prior = mask_prior(&prior, legal);

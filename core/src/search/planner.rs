@@ -82,30 +82,48 @@ impl Clock for NoClock {
     }
 }
 
-/// When a search stops: after `iterations`, or once the clock reads `deadline` or later.
+/// When a search stops: after a number of iterations, or once the clock reads the deadline or
+/// later. Capped by construction at [`Budget::MAX_ITERATIONS`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Budget {
-    /// Most iterations to run (at least 1).
-    pub iterations: u32,
-    /// Clock reading at which to stop, if any.
-    pub deadline: Option<u64>,
+    iterations: u32,
+    deadline: Option<u64>,
 }
 
 impl Budget {
-    /// Exactly `n` iterations.
+    /// The most iterations a budget holds: the largest tree (65 535 nodes, `u16` links) has room
+    /// for the root and this many new nodes. A larger request is clamped to it — more iterations
+    /// would only refine the visit counts of a tree that stopped growing.
+    pub const MAX_ITERATIONS: u32 = u16::MAX as u32 - 1;
+
+    /// Exactly `n` iterations (at most [`Budget::MAX_ITERATIONS`]).
     pub const fn iterations(n: u32) -> Self {
         Self {
-            iterations: n,
+            iterations: if n > Self::MAX_ITERATIONS {
+                Self::MAX_ITERATIONS
+            } else {
+                n
+            },
             deadline: None,
         }
     }
 
-    /// Up to `n` iterations, stopping early at `deadline`.
+    /// Up to `n` iterations (at most [`Budget::MAX_ITERATIONS`]), stopping early at `deadline`.
     pub const fn iterations_until(n: u32, deadline: u64) -> Self {
         Self {
-            iterations: n,
             deadline: Some(deadline),
+            ..Self::iterations(n)
         }
+    }
+
+    /// The iteration limit.
+    pub const fn max_iterations(&self) -> u32 {
+        self.iterations
+    }
+
+    /// The deadline, if any.
+    pub const fn deadline(&self) -> Option<u64> {
+        self.deadline
     }
 }
 
@@ -332,10 +350,11 @@ impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B> Planner<S, B> {
     {
         self.config.validate()?;
         model.validate(scene, drivers)?;
-        if scene.terminal {
+        // An observed state past the exit is terminal even though an observation cannot say so.
+        if model.is_terminal(scene) {
             return Err(Error::TerminalState);
         }
-        if budget.iterations == 0 {
+        if budget.max_iterations() == 0 {
             return Err(Error::EmptyBudget);
         }
         let problem = HighwayProblem { model, drivers };
@@ -376,7 +395,7 @@ where
     E: Evaluator<St>,
     C: Clock + ?Sized,
 {
-    if budget.iterations == 0 {
+    if budget.max_iterations() == 0 {
         return Err(Error::EmptyBudget);
     }
     let mut work = WorkCounts::default();
@@ -385,11 +404,11 @@ where
         return Err(Error::TerminalState);
     }
     let (mut iterations, mut arena_full, mut stop) = (0u32, tree.is_full(), StopReason::Iterations);
-    while iterations < budget.iterations {
+    while iterations < budget.max_iterations() {
         tree.iterate(problem, evaluator, config, rng, &mut work);
         iterations += 1;
         arena_full |= tree.is_full();
-        if budget.deadline.is_some_and(|d| clock.now() >= d) {
+        if budget.deadline().is_some_and(|d| clock.now() >= d) {
             stop = StopReason::Deadline;
             break;
         }
@@ -611,6 +630,84 @@ mod tests {
             assert_eq!(d.iterations, 10);
         }
         assert_eq!(p.belief().track(7).map(|t| t.observations()), Some(3));
+    }
+
+    #[test]
+    fn budgets_are_capped_by_construction() {
+        assert_eq!(
+            Budget::iterations(u32::MAX).max_iterations(),
+            Budget::MAX_ITERATIONS
+        );
+        let b = Budget::iterations_until(4_000_000_000, 9);
+        assert_eq!(
+            (b.max_iterations(), b.deadline()),
+            (Budget::MAX_ITERATIONS, Some(9))
+        );
+        assert_eq!(Budget::iterations(2000).max_iterations(), 2000);
+    }
+
+    /// M10 row 12: whatever an evaluator returns, the decision's numbers are finite.
+    #[test]
+    fn broken_evaluator_values_are_sanitised() {
+        struct Broken(f32);
+        impl Evaluator<Scene> for Broken {
+            fn evaluate(&mut self, _: &Scene, _: ActionMask) -> Evaluation {
+                Evaluation {
+                    prior: [f32::NAN, -1.0, f32::INFINITY, 0.0, f32::MIN],
+                    value: self.0,
+                }
+            }
+        }
+        let model = GenerativeModel::paper(Case::Exit);
+        let (s, d) = scene();
+        for v in [
+            f32::MIN,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ] {
+            let mut p = Planner::<[Node<Scene>; 101]>::new(SearchConfig::MCTS_NN);
+            let dec = p
+                .decide(
+                    &model,
+                    &d,
+                    &s,
+                    &mut Broken(v),
+                    Budget::iterations(100),
+                    &NoClock,
+                )
+                .unwrap();
+            assert!(dec.root_value.is_finite(), "{v}: {}", dec.root_value);
+            assert!(dec.policy.iter().all(|x| x.is_finite()), "{v}");
+            let root = p.tree().root().unwrap();
+            assert!(
+                root.q.iter().chain(&root.prior).all(|x| x.is_finite()),
+                "{v}"
+            );
+        }
+    }
+
+    /// M10 row 4: an exit-case state past the exit is terminal, though `terminal` is not set.
+    #[test]
+    fn a_state_past_the_exit_is_terminal() {
+        let model = GenerativeModel::paper(Case::Exit);
+        let (mut s, _) = scene();
+        s.ego.x = model.params().x_exit + 1.0;
+        s.others.clear();
+        let d2 = Drivers::new(&[]).unwrap();
+        let mut p = Planner::<[Node<Scene>; 8]>::new(SearchConfig::MCTS_NN);
+        let mut ev = UniformEvaluator { value: 0.0 };
+        assert_eq!(
+            p.decide(&model, &d2, &s, &mut ev, Budget::iterations(5), &NoClock),
+            Err(Error::TerminalState)
+        );
+        // The continuous case has no exit.
+        let cont = GenerativeModel::paper(Case::Continuous);
+        assert!(
+            p.decide(&cont, &d2, &s, &mut ev, Budget::iterations(5), &NoClock)
+                .is_ok()
+        );
     }
 
     #[test]

@@ -82,6 +82,9 @@ pub type HostController = Controller<Box<[Node<Scene>]>, BoxedFilter>;
 
 /// A [`HostController`] with room for `iterations` per decision, configured with `setup`.
 pub fn host_controller(setup: Setup, iterations: u32) -> Result<HostController, Error> {
+    if iterations > Budget::MAX_ITERATIONS {
+        return Err(Error::TooManyIterations);
+    }
     let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
     let mut c = Controller::with_storage(storage, BoxedFilter(Box::new(PaperFilter::new())))?;
     c.configure(setup)?;
@@ -176,7 +179,7 @@ impl SearchAgent {
     /// A search agent with `config`, `iterations` per decision (at least 1) and a tree of
     /// `iterations + 1` nodes (each iteration adds at most one).
     pub fn new(config: SearchConfig, iterations: u32, mode: BeliefMode, net: Net) -> Self {
-        let iterations = iterations.max(1);
+        let iterations = iterations.clamp(1, Budget::MAX_ITERATIONS);
         // Configured for the paper's continuous model until the first decision names its model.
         let setup = Setup {
             network: EvaluatorKind::Uniform,

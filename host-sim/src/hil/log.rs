@@ -2,12 +2,17 @@
 //!
 //! Layout (all integers little-endian):
 //! - 8 bytes magic `b"ZDLOG\0\0\0"`, then `u16` format version ([`VERSION`]);
-//! - the header: one frame whose payload is a postcard-encoded [`LogHeader`];
+//! - the header: one frame whose payload is a postcard-encoded [`LogHeader`], which (from
+//!   version 2) says how many frames follow, so a log cut at a frame boundary is detected;
 //! - then one frame per step, payload a postcard-encoded [`LogFrame`].
 //!
-//! A frame is `u32 length`, `u32 CRC-32` (IEEE, of the payload), `length` bytes of payload.
-//! Lengths above [`MAX_FRAME`] are refused before anything is allocated. The same framing carries
-//! the request/response link of `zerodrive ecu` ([`super::ecu`]), so a bench speaks one format.
+//! A frame is `u32 length`, `u32 CRC-32` (IEEE, of the payload), `length` bytes of payload; the
+//! payload must decode to exactly one value with no bytes left over. Lengths above [`MAX_FRAME`]
+//! are refused before anything is allocated. The same framing carries the request/response link
+//! of `zerodrive ecu` ([`super::ecu`]), so a bench speaks one format.
+//!
+//! Version 1 logs (no frame count in the header) are still read; a version 1 log cut exactly at a
+//! frame boundary cannot be told from a complete one.
 //!
 //! Every failure is a [`LogError`] that names the frame (0 = the header), never a panic.
 
@@ -19,8 +24,8 @@ use zerodrive_core::scene::{AccState, VehicleState};
 
 /// Magic bytes at the start of a log.
 pub const MAGIC: [u8; 8] = *b"ZDLOG\0\0\0";
-/// Format version this build writes and reads.
-pub const VERSION: u16 = 1;
+/// Format version this build writes (it also reads version 1).
+pub const VERSION: u16 = 2;
 /// Largest frame payload accepted (bytes).
 pub const MAX_FRAME: u32 = 1 << 20;
 
@@ -41,6 +46,35 @@ pub struct LogHeader {
     pub episodes: u64,
     /// Git commit of the recording build.
     pub source_commit: String,
+    /// Frames that follow the header (`None` in version 1 logs, and on the ECU link).
+    pub frames: Option<u64>,
+}
+
+/// The header as version 1 wrote it (no frame count).
+#[derive(Deserialize)]
+struct LogHeaderV1 {
+    case: String,
+    agent: String,
+    net: String,
+    iterations: u32,
+    seed: u64,
+    episodes: u64,
+    source_commit: String,
+}
+
+impl From<LogHeaderV1> for LogHeader {
+    fn from(h: LogHeaderV1) -> Self {
+        Self {
+            case: h.case,
+            agent: h.agent,
+            net: h.net,
+            iterations: h.iterations,
+            seed: h.seed,
+            episodes: h.episodes,
+            source_commit: h.source_commit,
+            frames: None,
+        }
+    }
 }
 
 /// One observed vehicle, as recorded.
@@ -222,6 +256,13 @@ pub enum LogError {
         /// The decoder's message.
         message: String,
     },
+    /// The log ends after `found` frames, but its header announced `expected`.
+    MissingFrames {
+        /// Frames the header announced.
+        expected: u64,
+        /// Frames present.
+        found: u64,
+    },
     /// Reading or writing failed.
     Io(String),
 }
@@ -233,7 +274,7 @@ impl std::fmt::Display for LogError {
             LogError::Version(v) => {
                 write!(
                     f,
-                    "zdlog format version {v}; this build reads version {VERSION}"
+                    "zdlog format version {v}; this build reads versions 1 to {VERSION}"
                 )
             }
             LogError::Truncated { frame, wanted } => {
@@ -252,6 +293,11 @@ impl std::fmt::Display for LogError {
                 "frame {frame}: CRC mismatch (stored {stored:#010x}, payload gives {computed:#010x})"
             ),
             LogError::Decode { frame, message } => write!(f, "frame {frame}: {message}"),
+            LogError::MissingFrames { expected, found } => write!(
+                f,
+                "frame {}: missing — the log ends after {found} of the {expected} frames its header announces",
+                found + 1
+            ),
             LogError::Io(e) => write!(f, "{e}"),
         }
     }
@@ -318,12 +364,21 @@ pub fn read_frame<R: Read, T: for<'de> Deserialize<'de>>(
             computed,
         });
     }
-    postcard::from_bytes(&payload)
-        .map(Some)
-        .map_err(|e| LogError::Decode {
-            frame,
-            message: e.to_string(),
-        })
+    decode_exact(&payload, frame).map(Some)
+}
+
+/// Decodes one value that must use the whole payload: a valid CRC over trailing bytes (or over
+/// a megabyte of zeros that decodes to an empty value) is still a damaged frame.
+fn decode_exact<T: for<'de> Deserialize<'de>>(payload: &[u8], frame: usize) -> Result<T, LogError> {
+    let decode = |message: String| LogError::Decode { frame, message };
+    let (value, rest) = postcard::take_from_bytes(payload).map_err(|e| decode(e.to_string()))?;
+    if !rest.is_empty() {
+        return Err(decode(format!(
+            "{} bytes after the payload's value",
+            rest.len()
+        )));
+    }
+    Ok(value)
 }
 
 /// Writes magic, version and header.
@@ -346,13 +401,17 @@ pub fn read_header<R: Read>(r: &mut R) -> Result<LogHeader, LogError> {
         return Err(LogError::NotALog);
     }
     let version = u16::from_le_bytes([start[8], start[9]]);
-    if version != VERSION {
-        return Err(LogError::Version(version));
-    }
-    read_frame(r, 0)?.ok_or(LogError::Truncated {
+    let missing = LogError::Truncated {
         frame: 0,
         wanted: 8,
-    })
+    };
+    match version {
+        1 => read_frame::<_, LogHeaderV1>(r, 0)?
+            .map(LogHeader::from)
+            .ok_or(missing),
+        VERSION => read_frame(r, 0)?.ok_or(missing),
+        v => Err(LogError::Version(v)),
+    }
 }
 
 /// A whole log read into memory: the header and every frame, or the first error.
@@ -361,6 +420,12 @@ pub fn read_log<R: Read>(r: &mut R) -> Result<(LogHeader, Vec<LogFrame>), LogErr
     let mut frames = Vec::new();
     while let Some(f) = read_frame(r, frames.len() + 1)? {
         frames.push(f);
+    }
+    if let Some(expected) = header.frames {
+        let found = frames.len() as u64;
+        if found != expected {
+            return Err(LogError::MissingFrames { expected, found });
+        }
     }
     Ok((header, frames))
 }

@@ -84,6 +84,9 @@ impl Agent for Recorder {
 /// Records `header.episodes` episodes of `header.seed` with the planner `header` describes and
 /// writes them to `out`; returns the number of frames.
 pub fn record(header: &LogHeader, out: &Path) -> Result<usize, String> {
+    if header.episodes == 0 {
+        return Err("--episodes must be at least 1: a log of no episode checks nothing".into());
+    }
     let case = match header.case.as_str() {
         "exit" => Case::Exit,
         _ => Case::Continuous,
@@ -104,7 +107,11 @@ pub fn record(header: &LogHeader, out: &Path) -> Result<usize, String> {
     let file =
         std::fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut w = BufWriter::new(file);
-    write_header(&mut w, header).map_err(|e| e.to_string())?;
+    let header = LogHeader {
+        frames: Some(rec.frames.len() as u64),
+        ..header.clone()
+    };
+    write_header(&mut w, &header).map_err(|e| e.to_string())?;
     for f in &rec.frames {
         write_frame(&mut w, f).map_err(|e| e.to_string())?;
     }
@@ -126,6 +133,8 @@ pub enum Via {
 pub struct ReplayReport {
     /// Frames replayed.
     pub frames: usize,
+    /// Frames whose recording holds a decision (not a refusal): what was actually checked.
+    pub decided: usize,
     /// Frames whose decision differed from the recording.
     pub mismatches: usize,
     /// The first differing frames (1-based, as errors name them).
@@ -213,6 +222,7 @@ pub fn replay(path: &Path, via: Via, ecu_exe: &Path) -> Result<ReplayReport, Str
     }
     Ok(ReplayReport {
         frames: frames.len(),
+        decided: frames.iter().filter(|f| f.decision.is_ok()).count(),
         mismatches: mismatched.len(),
         first_mismatches: mismatched.iter().take(10).copied().collect(),
         latency_us: Spread::of(&latencies),
