@@ -69,6 +69,9 @@ int main(int argc, char **argv) {
     size_t align = zd_planner_align(), size = zd_planner_size();
     size = (size + align - 1) / align * align;
     memory = aligned_alloc(align, size);
+    /* zd_planner_init reads the first word to refuse re-initialising a planner in use: zeroed
+       memory keeps memory checkers from reporting that read of uninitialised bytes. */
+    if (memory != NULL) memset(memory, 0, size);
     s = zd_planner_init(memory, size, which, 1, &planner);
   }
   if (s != ZD_STATUS_OK) {
@@ -101,8 +104,9 @@ int main(int argc, char **argv) {
     step++;
   }
   fclose(log);
-  if (use_static) {
-    zd_planner_release_static();
+  if (use_static && zd_planner_release_static() != ZD_STATUS_OK) {
+    fprintf(stderr, "release failed\n");
+    return 1;
   }
   free(memory);
   if (r < 0) {

@@ -35,10 +35,14 @@ typedef enum ZdStatus {
   ZD_STATUS_ALREADY_INITIALISED = 9,
   // The planner memory does not hold an initialised planner.
   ZD_STATUS_NOT_INITIALISED = 10,
+  // The planner is inside another call (e.g. the clock callback called back into it).
+  ZD_STATUS_BUSY = 11,
 } ZdStatus;
 
-// The planner the C side holds a pointer to (opaque in the header): the core's deployed
-// controller and a word that says it was initialised.
+// The planner the C side holds a pointer to (opaque in the header): a word that says it holds
+// an initialised planner (checked first by every call, so a handle to memory that never held
+// one is refused — that word is read, whatever the memory holds), a busy flag that refuses
+// re-entrant calls, and the core's deployed controller.
 typedef struct ZdPlanner ZdPlanner;
 
 // One observed vehicle: a stable track id and its exact physical state.
@@ -84,6 +88,8 @@ typedef struct ZdDecision {
   uint8_t action;
   // 1 if the deadline stopped the search, 0 if the iteration budget did.
   uint8_t stopped_by_deadline;
+  // Always 0: explicit padding, so every byte of a decision is written (`memcmp` works).
+  uint8_t reserved[2];
   // Root policy `π(a)`.
   float policy[5];
   // Root visit counts `N(s_0, a)`.
@@ -109,9 +115,13 @@ uintptr_t zd_planner_align(void);
 // Initialises a planner in `memory` (`length` bytes, aligned to `zd_planner_align()`) for `case`
 // (0 continuous, 1 exit) with random seed `seed`, and stores its handle in `*planner`.
 //
+// Memory holding a planner that is inside a call (its clock callback re-initialising it) is
+// refused with `ZD_STATUS_BUSY`. To tell, the first bytes of `memory` are read: zero the memory
+// before the first initialisation to keep memory checkers quiet.
+//
 // # Safety
-// `memory` must be valid for writes of `length` bytes and not used otherwise while the planner
-// lives; `planner` must be valid for one pointer write.
+// `memory` must be valid for reads and writes of `length` bytes and not used otherwise while the
+// planner lives; `planner` must be valid for one pointer write.
 enum ZdStatus zd_planner_init(void *memory,
                               uintptr_t length,
                               uint8_t case_,
@@ -125,9 +135,12 @@ enum ZdStatus zd_planner_init(void *memory,
 // `planner` must be valid for one pointer write.
 enum ZdStatus zd_planner_init_static(uint8_t case_, uint64_t seed, struct ZdPlanner **planner);
 
-// Gives the static planner back so that [`zd_planner_init_static`] may be called again; the
-// handle must not be used afterwards.
-void zd_planner_release_static(void);
+// Gives the static planner back so that [`zd_planner_init_static`] may be called again. The
+// old handle is refused afterwards (`ZD_STATUS_NOT_INITIALISED`) until the next
+// `zd_planner_init_static` — which hands out the same planner, so from then on the old pointer
+// is that new handle again. Returns `ZD_STATUS_BUSY` (and releases nothing) while a call on the
+// static planner is running, `ZD_STATUS_OK` otherwise.
+enum ZdStatus zd_planner_release_static(void);
 
 // Feeds one observation to the planner's particle filter. A refused observation leaves the
 // belief as it was.
@@ -150,8 +163,10 @@ enum ZdStatus zd_decide(struct ZdPlanner *planner,
                         void *clock_context,
                         struct ZdDecision *decision);
 
-// A static, NUL-terminated English message for a status.
-const char *zd_status_message(enum ZdStatus status);
+// A static, NUL-terminated English message for a status code. Takes the code as a plain
+// integer, so any value C passes is safe: a code this library never returns gets "unknown
+// status code".
+const char *zd_status_message(int32_t status);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -78,6 +78,8 @@ pub enum ZdStatus {
     AlreadyInitialised = 9,
     /// The planner memory does not hold an initialised planner.
     NotInitialised = 10,
+    /// The planner is inside another call (e.g. the clock callback called back into it).
+    Busy = 11,
 }
 
 impl From<Error> for ZdStatus {
@@ -139,6 +141,8 @@ pub struct ZdDecision {
     pub action: u8,
     /// 1 if the deadline stopped the search, 0 if the iteration budget did.
     pub stopped_by_deadline: u8,
+    /// Always 0: explicit padding, so every byte of a decision is written (`memcmp` works).
+    pub reserved: [u8; 2],
     /// Root policy `π(a)`.
     pub policy: [f32; 5],
     /// Root visit counts `N(s_0, a)`.
@@ -154,11 +158,14 @@ pub struct ZdDecision {
 /// A caller clock: returns the current time in the caller's units (µs, cycles, …).
 pub type ZdClockFn = Option<extern "C" fn(context: *mut c_void) -> u64>;
 
-/// The planner the C side holds a pointer to (opaque in the header): the core's deployed
-/// controller and a word that says it was initialised.
+/// The planner the C side holds a pointer to (opaque in the header): a word that says it holds
+/// an initialised planner (checked first by every call, so a handle to memory that never held
+/// one is refused — that word is read, whatever the memory holds), a busy flag that refuses
+/// re-entrant calls, and the core's deployed controller.
 pub struct ZdPlanner {
-    controller: PaperController,
     magic: u32,
+    busy: AtomicBool,
+    controller: PaperController,
 }
 
 const MAGIC: u32 = 0x7a64_706c; // "zdpl"
@@ -169,8 +176,9 @@ pub const ZD_MAX_ITERATIONS: u32 = 2000;
 impl ZdPlanner {
     // All zero bytes (the controller's const image is), so the static planner sits in `.bss`.
     const NEW: Self = Self {
-        controller: PaperController::new(),
         magic: 0,
+        busy: AtomicBool::new(false),
+        controller: PaperController::new(),
     };
 
     fn init(&mut self, case: u8, seed: u64) -> ZdStatus {
@@ -207,9 +215,13 @@ pub extern "C" fn zd_planner_align() -> usize {
 /// Initialises a planner in `memory` (`length` bytes, aligned to `zd_planner_align()`) for `case`
 /// (0 continuous, 1 exit) with random seed `seed`, and stores its handle in `*planner`.
 ///
+/// Memory holding a planner that is inside a call (its clock callback re-initialising it) is
+/// refused with `ZD_STATUS_BUSY`. To tell, the first bytes of `memory` are read: zero the memory
+/// before the first initialisation to keep memory checkers quiet.
+///
 /// # Safety
-/// `memory` must be valid for writes of `length` bytes and not used otherwise while the planner
-/// lives; `planner` must be valid for one pointer write.
+/// `memory` must be valid for reads and writes of `length` bytes and not used otherwise while the
+/// planner lives; `planner` must be valid for one pointer write.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn zd_planner_init(
     memory: *mut c_void,
@@ -231,8 +243,17 @@ pub unsafe extern "C" fn zd_planner_init(
         return ZdStatus::InvalidInput;
     }
     let p = memory.cast::<ZdPlanner>();
+    // A planner in the middle of a call in this memory (its clock callback re-initialising it)
+    // must not be overwritten: refuse. SAFETY: `p` is non-null, aligned and valid for reads of
+    // a whole planner; only the magic word and the busy flag are read (the memory may hold
+    // anything — zero it to keep memory checkers quiet about the magic word).
+    if unsafe { (&raw const (*p).magic).read_volatile() } == MAGIC
+        && unsafe { &*(&raw const (*p).busy) }.load(Ordering::Acquire)
+    {
+        return ZdStatus::Busy;
+    }
     // SAFETY: `p` is non-null, aligned and points to at least size_of::<ZdPlanner>() writable
-    // bytes the caller gave us; `write` does not read the (possibly uninitialised) old contents.
+    // bytes the caller gave us, and no call is using it (checked above).
     unsafe { p.write(ZdPlanner::NEW) };
     // SAFETY: `p` was just initialised above and nothing else refers to it.
     let status = unsafe { &mut *p }.init(case, seed);
@@ -270,31 +291,74 @@ pub unsafe extern "C" fn zd_planner_init_static(
     status
 }
 
-/// Gives the static planner back so that [`zd_planner_init_static`] may be called again; the
-/// handle must not be used afterwards.
+/// Gives the static planner back so that [`zd_planner_init_static`] may be called again. The
+/// old handle is refused afterwards (`ZD_STATUS_NOT_INITIALISED`) until the next
+/// `zd_planner_init_static` — which hands out the same planner, so from then on the old pointer
+/// is that new handle again. Returns `ZD_STATUS_BUSY` (and releases nothing) while a call on the
+/// static planner is running, `ZD_STATUS_OK` otherwise.
 #[unsafe(no_mangle)]
-pub extern "C" fn zd_planner_release_static() {
+pub extern "C" fn zd_planner_release_static() -> ZdStatus {
+    let p = &raw mut STATIC_PLANNER;
+    // SAFETY: the static is always a valid planner; only its busy flag (an atomic, shared) and
+    // magic word are touched, never the controller.
+    let busy = unsafe { &*(&raw const (*p).busy) };
+    if busy.swap(true, Ordering::AcqRel) {
+        return ZdStatus::Busy;
+    }
+    // SAFETY: as above; the busy flag is held, so no call reads the magic word meanwhile.
+    unsafe { (&raw mut (*p).magic).write_volatile(0) };
+    busy.store(false, Ordering::Release);
     STATIC_TAKEN.store(false, Ordering::Release);
+    ZdStatus::Ok
 }
 
-/// The planner behind a handle, if it is one.
+/// Exclusive use of the controller behind a handle for the length of one call: taking it sets
+/// the planner's busy flag, dropping it clears the flag. Every entry point goes through
+/// [`enter`], the one place where a handle is checked.
+struct Entered<'a> {
+    busy: &'a AtomicBool,
+    controller: &'a mut PaperController,
+}
+
+impl Drop for Entered<'_> {
+    fn drop(&mut self) {
+        self.busy.store(false, Ordering::Release);
+    }
+}
+
+/// Checks a handle — null, alignment, the magic word (read first), the busy flag — and enters
+/// the planner.
 ///
 /// # Safety
-/// `p` must be null or a handle from `zd_planner_init*` whose memory is still live and not
-/// used by another call at the same time.
-unsafe fn planner_mut<'a>(p: *mut ZdPlanner) -> Result<&'a mut ZdPlanner, ZdStatus> {
-    if p.is_null() {
-        return Err(ZdStatus::NullPointer);
-    }
-    if (p as usize) % align_of::<ZdPlanner>() != 0 {
-        return Err(ZdStatus::Misaligned);
-    }
-    // SAFETY: non-null, aligned, and per the contract a live planner with no other user.
-    let planner = unsafe { &mut *p };
-    if planner.magic != MAGIC {
+/// `p` must be null or valid for reads of a whole `ZdPlanner` (a handle from `zd_planner_init*`
+/// whose memory is still live, or memory the caller owns).
+unsafe fn enter<'a>(p: *mut ZdPlanner) -> Result<Entered<'a>, ZdStatus> {
+    check_ptr(p.cast_const())?;
+    // SAFETY: non-null and aligned (checked), valid for reads per the contract. Fields are
+    // reached through raw pointers so a call made from inside another (the clock callback)
+    // touches only the magic word and the busy flag, never the controller the outer call holds.
+    if unsafe { (&raw const (*p).magic).read_volatile() } != MAGIC {
         return Err(ZdStatus::NotInitialised);
     }
-    Ok(planner)
+    // SAFETY: as above; the flag is an atomic, so a shared reference to it is always sound.
+    let busy = unsafe { &*(&raw const (*p).busy) };
+    if busy.swap(true, Ordering::AcqRel) {
+        return Err(ZdStatus::Busy);
+    }
+    // SAFETY: initialised (magic) and, with the busy flag now held, used by this call alone.
+    let controller = unsafe { &mut *(&raw mut (*p).controller) };
+    Ok(Entered { busy, controller })
+}
+
+/// The one pointer check: non-null and aligned for `T`.
+fn check_ptr<T>(p: *const T) -> Result<(), ZdStatus> {
+    if p.is_null() {
+        Err(ZdStatus::NullPointer)
+    } else if (p as usize) % align_of::<T>() != 0 {
+        Err(ZdStatus::Misaligned)
+    } else {
+        Ok(())
+    }
 }
 
 fn to_observation(o: &ZdObservation) -> Result<Observation, ZdStatus> {
@@ -342,15 +406,12 @@ pub unsafe extern "C" fn zd_observe(
     observation: *const ZdObservation,
 ) -> ZdStatus {
     // SAFETY: forwarded contract.
-    let p = match unsafe { planner_mut(planner) } {
+    let p = match unsafe { enter(planner) } {
         Ok(p) => p,
         Err(e) => return e,
     };
-    if observation.is_null() {
-        return ZdStatus::NullPointer;
-    }
-    if (observation as usize) % align_of::<ZdObservation>() != 0 {
-        return ZdStatus::Misaligned;
+    if let Err(e) = check_ptr(observation) {
+        return e;
     }
     // SAFETY: non-null, aligned, valid for one read per the contract; every bit pattern of
     // ZdObservation's fields is a valid value (plain integers and floats).
@@ -389,15 +450,12 @@ pub unsafe extern "C" fn zd_decide(
     decision: *mut ZdDecision,
 ) -> ZdStatus {
     // SAFETY: forwarded contract.
-    let p = match unsafe { planner_mut(planner) } {
+    let p = match unsafe { enter(planner) } {
         Ok(p) => p,
         Err(e) => return e,
     };
-    if decision.is_null() {
-        return ZdStatus::NullPointer;
-    }
-    if (decision as usize) % align_of::<ZdDecision>() != 0 {
-        return ZdStatus::Misaligned;
+    if let Err(e) = check_ptr(decision.cast_const()) {
+        return e;
     }
     if iterations == 0 {
         return ZdStatus::EmptyBudget;
@@ -423,6 +481,7 @@ pub unsafe extern "C" fn zd_decide(
             let out = ZdDecision {
                 action: d.action.index() as u8,
                 stopped_by_deadline: (d.stop == StopReason::Deadline) as u8,
+                reserved: [0; 2],
                 policy: d.policy,
                 visits: d.visits,
                 root_value: d.root_value,
@@ -437,23 +496,55 @@ pub unsafe extern "C" fn zd_decide(
     }
 }
 
-/// A static, NUL-terminated English message for a status.
-#[unsafe(no_mangle)]
-pub extern "C" fn zd_status_message(status: ZdStatus) -> *const c_char {
-    let s: &'static [u8] = match status {
-        ZdStatus::Ok => b"ok\0",
-        ZdStatus::NullPointer => b"a pointer argument is null\0",
-        ZdStatus::BufferTooSmall => b"the memory is smaller than zd_planner_size()\0",
-        ZdStatus::Misaligned => {
-            b"a pointer is not aligned for its type (planner memory: zd_planner_align())\0"
+impl ZdStatus {
+    /// Every status, in code order.
+    const ALL: [ZdStatus; 12] = [
+        ZdStatus::Ok,
+        ZdStatus::NullPointer,
+        ZdStatus::BufferTooSmall,
+        ZdStatus::Misaligned,
+        ZdStatus::InvalidInput,
+        ZdStatus::InvalidObservation,
+        ZdStatus::NoObservation,
+        ZdStatus::EmptyBudget,
+        ZdStatus::TerminalState,
+        ZdStatus::AlreadyInitialised,
+        ZdStatus::NotInitialised,
+        ZdStatus::Busy,
+    ];
+
+    /// The status with this code, if there is one.
+    pub fn from_code(code: i32) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| *s as i32 == code)
+    }
+
+    fn message(self) -> &'static [u8] {
+        match self {
+            ZdStatus::Ok => b"ok\0",
+            ZdStatus::NullPointer => b"a pointer argument is null\0",
+            ZdStatus::BufferTooSmall => b"the memory is smaller than zd_planner_size()\0",
+            ZdStatus::Misaligned => {
+                b"a pointer is not aligned for its type (planner memory: zd_planner_align())\0"
+            }
+            ZdStatus::InvalidInput => b"a number is NaN, infinite or out of range\0",
+            ZdStatus::InvalidObservation => b"more than 20 vehicles, or a repeated track id\0",
+            ZdStatus::NoObservation => b"no observation was accepted yet\0",
+            ZdStatus::EmptyBudget => b"the iteration budget is 0\0",
+            ZdStatus::TerminalState => b"the observed state is terminal\0",
+            ZdStatus::AlreadyInitialised => b"the static planner is already in use\0",
+            ZdStatus::NotInitialised => b"the memory does not hold an initialised planner\0",
+            ZdStatus::Busy => {
+                b"the planner is inside another call (re-entered from its clock callback?)\0"
+            }
         }
-        ZdStatus::InvalidInput => b"a number is NaN, infinite or out of range\0",
-        ZdStatus::InvalidObservation => b"more than 20 vehicles, or a repeated track id\0",
-        ZdStatus::NoObservation => b"no observation was accepted yet\0",
-        ZdStatus::EmptyBudget => b"the iteration budget is 0\0",
-        ZdStatus::TerminalState => b"the observed state is terminal\0",
-        ZdStatus::AlreadyInitialised => b"the static planner is already in use\0",
-        ZdStatus::NotInitialised => b"the memory does not hold an initialised planner\0",
-    };
+    }
+}
+
+/// A static, NUL-terminated English message for a status code. Takes the code as a plain
+/// integer, so any value C passes is safe: a code this library never returns gets "unknown
+/// status code".
+#[unsafe(no_mangle)]
+pub extern "C" fn zd_status_message(status: i32) -> *const c_char {
+    let s = ZdStatus::from_code(status).map_or(&b"unknown status code\0"[..], ZdStatus::message);
     s.as_ptr().cast()
 }

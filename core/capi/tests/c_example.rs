@@ -126,8 +126,13 @@ fn staticlib() -> PathBuf {
 }
 
 fn compile(dir: &Path) -> PathBuf {
+    compile_example(dir, "control_loop", &[])
+}
+
+/// Compiles `examples/<name>.c` against the static library, with extra gcc flags.
+fn compile_example(dir: &Path, name: &str, flags: &[&str]) -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let bin = dir.join("control_loop");
+    let bin = dir.join(name);
     let out = Command::new("gcc")
         .args([
             "-std=c11",
@@ -140,7 +145,8 @@ fn compile(dir: &Path) -> PathBuf {
         ])
         .arg("-I")
         .arg(root.join("include"))
-        .arg(root.join("examples/control_loop.c"))
+        .args(flags)
+        .arg(root.join(format!("examples/{name}.c")))
         .arg(staticlib())
         .args(["-lpthread", "-ldl", "-lm", "-o"])
         .arg(&bin)
@@ -284,17 +290,79 @@ fn bad_calls_get_status_codes() {
             ),
             ZdStatus::NullPointer
         );
-        // Every status has a message.
-        for s in [
-            ZdStatus::Ok,
-            ZdStatus::NotInitialised,
-            ZdStatus::AlreadyInitialised,
-        ] {
-            assert!(
-                !std::ffi::CStr::from_ptr(zd_status_message(s))
-                    .to_bytes()
-                    .is_empty()
-            );
+        // Every status has its own message; any other integer a safe "unknown" one.
+        let message = |c: i32| {
+            std::ffi::CStr::from_ptr(zd_status_message(c))
+                .to_str()
+                .unwrap()
+        };
+        let known: Vec<&str> = (0..=11).map(message).collect();
+        assert!(
+            known
+                .iter()
+                .all(|m| !m.is_empty() && *m != "unknown status code")
+        );
+        let mut unique = known.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), known.len());
+        for c in [12, 100, -1, i32::MIN, i32::MAX] {
+            assert_eq!(message(c), "unknown status code");
         }
     }
+}
+
+/// M10 rows 3–8 from C: unknown status codes, re-entry from the clock callback, fully written
+/// decisions, handles to garbage, released static handles — clean under valgrind memcheck and
+/// under AddressSanitizer + UndefinedBehaviorSanitizer.
+#[test]
+fn c_abi_abuse_is_refused_cleanly() {
+    let dir = scratch("abuse");
+    let plain = compile_example(&dir, "bad_calls", &[]);
+    let out = Command::new(&plain).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for row in 3..=8 {
+        assert!(
+            stdout.contains(&format!("ok {row} ")),
+            "row {row} not checked:\n{stdout}"
+        );
+    }
+    let out = Command::new("valgrind")
+        .args([
+            "--error-exitcode=99",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=definite",
+        ])
+        .arg(&plain)
+        .output()
+        .expect("valgrind not found (install it: .ci/run does)");
+    assert!(
+        out.status.success(),
+        "valgrind:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sanitized = compile_example(
+        &dir,
+        "bad_calls",
+        &[
+            "-fsanitize=address,undefined",
+            "-fno-sanitize-recover=all",
+            "-fno-omit-frame-pointer",
+        ],
+    );
+    let out = Command::new(&sanitized)
+        .env("ASAN_OPTIONS", "detect_leaks=1")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "sanitizers:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(dir);
 }
