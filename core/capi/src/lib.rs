@@ -175,11 +175,13 @@ pub const ZD_MAX_ITERATIONS: u32 = 2000;
 
 impl ZdPlanner {
     // All zero bytes (the controller's const image is), so the static planner sits in `.bss`.
-    const NEW: Self = Self {
-        magic: 0,
-        busy: AtomicBool::new(false),
-        controller: PaperController::new(),
-    };
+    const fn new() -> Self {
+        Self {
+            magic: 0,
+            busy: AtomicBool::new(false),
+            controller: PaperController::new(),
+        }
+    }
 
     fn init(&mut self, case: u8, seed: u64) -> ZdStatus {
         let case = match case {
@@ -198,7 +200,7 @@ impl ZdPlanner {
 }
 
 static STATIC_TAKEN: AtomicBool = AtomicBool::new(false);
-static mut STATIC_PLANNER: ZdPlanner = ZdPlanner::NEW;
+static mut STATIC_PLANNER: ZdPlanner = ZdPlanner::new();
 
 /// Bytes of memory a planner needs.
 #[unsafe(no_mangle)]
@@ -248,13 +250,13 @@ pub unsafe extern "C" fn zd_planner_init(
     // a whole planner; only the magic word and the busy flag are read (the memory may hold
     // anything — zero it to keep memory checkers quiet about the magic word).
     if unsafe { (&raw const (*p).magic).read_volatile() } == MAGIC
-        && unsafe { &*(&raw const (*p).busy) }.load(Ordering::Acquire)
+        && unsafe { (*p).busy.load(Ordering::Acquire) }
     {
         return ZdStatus::Busy;
     }
     // SAFETY: `p` is non-null, aligned and points to at least size_of::<ZdPlanner>() writable
     // bytes the caller gave us, and no call is using it (checked above).
-    unsafe { p.write(ZdPlanner::NEW) };
+    unsafe { p.write(ZdPlanner::new()) };
     // SAFETY: `p` was just initialised above and nothing else refers to it.
     let status = unsafe { &mut *p }.init(case, seed);
     // SAFETY: `planner` is non-null and, per the contract, valid for one pointer write.
@@ -301,7 +303,7 @@ pub extern "C" fn zd_planner_release_static() -> ZdStatus {
     let p = &raw mut STATIC_PLANNER;
     // SAFETY: the static is always a valid planner; only its busy flag (an atomic, shared) and
     // magic word are touched, never the controller.
-    let busy = unsafe { &*(&raw const (*p).busy) };
+    let busy = unsafe { &(*p).busy };
     if busy.swap(true, Ordering::AcqRel) {
         return ZdStatus::Busy;
     }
@@ -341,12 +343,12 @@ unsafe fn enter<'a>(p: *mut ZdPlanner) -> Result<Entered<'a>, ZdStatus> {
         return Err(ZdStatus::NotInitialised);
     }
     // SAFETY: as above; the flag is an atomic, so a shared reference to it is always sound.
-    let busy = unsafe { &*(&raw const (*p).busy) };
+    let busy = unsafe { &(*p).busy };
     if busy.swap(true, Ordering::AcqRel) {
         return Err(ZdStatus::Busy);
     }
     // SAFETY: initialised (magic) and, with the busy flag now held, used by this call alone.
-    let controller = unsafe { &mut *(&raw mut (*p).controller) };
+    let controller = unsafe { &mut (*p).controller };
     Ok(Entered { busy, controller })
 }
 
