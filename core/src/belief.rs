@@ -254,8 +254,20 @@ impl<const M: usize> ParticleFilter<M> {
     }
 
     /// Takes in one observation. Invalid input is refused and leaves the belief unchanged.
+    ///
+    /// Numbered frames ([`Observation::sequence`]) must follow each other: a repeated or
+    /// backwards number is refused with [`Error::StaleObservation`]. After a gap (frames
+    /// dropped), there is no one-step prediction to weigh the particles with, so this
+    /// observation only re-anchors the tracks (they keep their particles and are updated again
+    /// from the next consecutive frame); new vehicles get tracks as usual.
     pub fn observe(&mut self, obs: &Observation, model: &GenerativeModel) -> Result<(), Error> {
         let scene = obs.to_scene(model.params())?;
+        let last = self.previous.as_ref().and_then(|(o, _)| o.sequence);
+        let gap = match (last, obs.sequence) {
+            (Some(l), Some(n)) if n <= l => return Err(Error::StaleObservation),
+            (Some(l), Some(n)) => n - l > 1,
+            _ => false,
+        };
         let seed = self.seed;
         if self.sampler.is_none() {
             self.sampler = Some(DriverSampler::paper());
@@ -295,6 +307,7 @@ impl<const M: usize> ParticleFilter<M> {
             let prev_index = self
                 .previous
                 .as_ref()
+                .filter(|_| !gap)
                 .and_then(|(po, _)| po.vehicles.iter().position(|w| w.id == v.id));
             if let (Some(k), Some((_, prev_scene))) = (prev_index, self.previous.as_ref()) {
                 let prev_scene = prev_scene.clone();

@@ -74,6 +74,9 @@ pub enum Error {
     NoObservation,
     /// A [`crate::controller::Controller`] was used before `configure`.
     NotConfigured,
+    /// An observation's sequence number does not follow the last one's: a repeated or backwards
+    /// sensor frame (the belief is left unchanged).
+    StaleObservation,
     /// More iterations (tree nodes) than a search tree can address, [`crate::search::Budget::MAX_ITERATIONS`].
     TooManyIterations,
 }
@@ -99,6 +102,10 @@ impl fmt::Display for Error {
             Error::DuplicateTrackId => write!(f, "two observed vehicles share a track id"),
             Error::NoObservation => write!(f, "no observation has been taken in yet"),
             Error::NotConfigured => write!(f, "the controller has not been configured"),
+            Error::StaleObservation => write!(
+                f,
+                "the observation's sequence number does not follow the last one's (a repeated or backwards frame)"
+            ),
             Error::TooManyIterations => write!(
                 f,
                 "more than {} iterations: a search tree holds at most 65 535 nodes",

@@ -84,6 +84,11 @@ pub struct Observation {
     pub acc: AccState,
     /// Tracked vehicles in sensor range, at most `N_max`.
     pub vehicles: Vec<ObservedVehicle, N_MAX>,
+    /// The sensor frame's sequence number, one per 0.75 s step, if the source numbers its frames
+    /// (the C ABI, the ECU link and HIL logs always do). With numbers, the particle filter
+    /// refuses a repeated or backwards frame ([`Error::StaleObservation`]) and notices dropped
+    /// ones; without (`None`: simulation, tests) each observation is taken as the next step.
+    pub sequence: Option<u32>,
 }
 
 impl Observation {
@@ -95,6 +100,7 @@ impl Observation {
             t_set: 0.0,
         },
         vehicles: Vec::new(),
+        sequence: None,
     };
 
     /// An observation of exactly these vehicles (more than `N_max` is an error).
@@ -104,7 +110,18 @@ impl Observation {
         vehicles: &[ObservedVehicle],
     ) -> Result<Self, Error> {
         let vehicles = Vec::from_slice(vehicles).map_err(|_| Error::TooManyVehicles)?;
-        Ok(Self { ego, acc, vehicles })
+        Ok(Self {
+            ego,
+            acc,
+            vehicles,
+            sequence: None,
+        })
+    }
+
+    /// The same observation numbered as sensor frame `sequence`.
+    pub fn with_sequence(mut self, sequence: u32) -> Self {
+        self.sequence = Some(sequence);
+        self
     }
 
     /// What a sensor of range `x_sensor` reports from `candidates`: those within range, and of
@@ -134,7 +151,12 @@ impl Observation {
                 }
             }
         }
-        Self { ego, acc, vehicles }
+        Self {
+            ego,
+            acc,
+            vehicles,
+            sequence: None,
+        }
     }
 
     /// Checks every number, that ids are unique, and converts to a scene (vehicles in

@@ -22,7 +22,7 @@ enum Car {
 enum Op {
     Configure { exit: bool, network: u8, standard: bool, seed: u64 },
     Reseed(u64),
-    Observe { ego_x_m: u16, ego_v_dm: u8, half_lane: u8, lane_change: i8, v_set: u8, t_set: u8, cars: Vec<Car> },
+    Observe { ego_x_m: u16, ego_v_dm: u8, half_lane: u8, lane_change: i8, v_set: u8, t_set: u8, cars: Vec<Car>, sequence: Option<u8> },
     Decide { iterations: u16, deadline: Option<u8> },
 }
 
@@ -55,7 +55,7 @@ fn run(ops: &[Op]) -> Vec<Result<(Decision, u32), Error>> {
             Op::Reseed(s) => {
                 let _ = c.reseed(*s);
             }
-            Op::Observe { ego_x_m, ego_v_dm, half_lane, lane_change, v_set, t_set, cars } => {
+            Op::Observe { ego_x_m, ego_v_dm, half_lane, lane_change, v_set, t_set, cars, sequence } => {
                 let ego_x = *ego_x_m as f32;
                 let vehicles: Vec<ObservedVehicle> = cars
                     .iter()
@@ -74,6 +74,10 @@ fn run(ops: &[Op]) -> Vec<Result<(Decision, u32), Error>> {
                 let ego = VehicleState { x: ego_x, v: *ego_v_dm as f32 / 7.0, half_lane: *half_lane % 8, lane_change: *lane_change % 2 };
                 let acc = AccState { v_set: 15.0 + (*v_set % 6) as f32 * 2.0, t_set: 0.5 + (*t_set % 3) as f32 };
                 if let Ok(o) = Observation::new(ego, acc, &vehicles) {
+                    let o = match sequence {
+                        Some(n) => o.with_sequence(*n as u32),
+                        None => o,
+                    };
                     let _ = c.observe(&o);
                 }
             }

@@ -208,6 +208,7 @@ fn absurd_configuration_and_empty_logs_are_refused() {
 fn ecu_link_refuses_out_of_order_requests() {
     let mut input = Vec::new();
     let step = Request::Step {
+        sequence: 0,
         ego: log::LoggedEgo {
             x: 0.0,
             v: 20.0,

@@ -188,3 +188,50 @@ fn a_whole_new_set_of_vehicles_gets_tracks_at_once() {
     }
     assert_sane(&f);
 }
+
+/// M10 deliverable 2: numbered frames. A repeated or backwards frame is refused with a typed
+/// error and leaves the belief unchanged; a gap (dropped frames) is accepted without weighting
+/// the particles against a one-step prediction that does not exist; unnumbered observations
+/// behave as before.
+#[test]
+fn numbered_frames_refuse_repeats_and_survive_gaps() {
+    let model = GenerativeModel::paper(Case::Continuous);
+    let cars = |t: f32| {
+        [
+            car(1, 40.0 + 19.0 * t, 19.0),
+            car(2, -30.0 + 21.0 * t, 21.0),
+        ]
+    };
+    let frame = |k: u32| obs(16.0 * k as f32, &cars(0.75 * k as f32)).with_sequence(k);
+    let mut f = Box::new(PaperFilter::new());
+    f.reseed(9);
+    f.observe(&frame(0), &model).unwrap();
+    f.observe(&frame(1), &model).unwrap();
+    let before = f.clone();
+    for stale in [frame(1), frame(0)] {
+        assert_eq!(f.observe(&stale, &model), Err(Error::StaleObservation));
+        assert!(*f == *before, "a refused frame changed the belief");
+    }
+    // Frames 2–4 dropped: frame 5 is taken, the tracks kept (with their particles).
+    f.observe(&frame(5), &model).unwrap();
+    assert_eq!(f.track(1).map(|t| t.observations()), Some(3));
+    assert_eq!(f.last_scene().map(|s| s.ego.x), Some(80.0));
+    f.observe(&frame(6), &model).unwrap();
+    assert_sane(&f);
+    // A reseed starts numbering afresh.
+    f.reseed(9);
+    f.observe(&frame(0), &model).unwrap();
+
+    // Unnumbered observations are each the next step, as before numbering existed: the same
+    // belief as consecutively numbered ones.
+    let (mut a, mut b) = (Box::new(PaperFilter::new()), Box::new(PaperFilter::new()));
+    a.reseed(4);
+    b.reseed(4);
+    for k in 0..4 {
+        a.observe(&frame(k), &model).unwrap();
+        let mut unnumbered = frame(k);
+        unnumbered.sequence = None;
+        b.observe(&unnumbered, &model).unwrap();
+    }
+    assert_eq!(a.most_likely_drivers(), b.most_likely_drivers());
+}

@@ -63,7 +63,7 @@ int main(void) {
   /* Row 3: any integer is a safe status code. */
   CHECK(3, strcmp(zd_status_message(100), "unknown status code") == 0);
   CHECK(3, strcmp(zd_status_message(-1), "unknown status code") == 0);
-  CHECK(3, strcmp(zd_status_message(12), "unknown status code") == 0);
+  CHECK(3, strcmp(zd_status_message(13), "unknown status code") == 0);
   CHECK(3, strcmp(zd_status_message(ZD_STATUS_BUSY), "unknown status code") != 0);
 
   size_t size = (zd_planner_size() + zd_planner_align() - 1) / zd_planner_align() * zd_planner_align();
@@ -87,7 +87,15 @@ int main(void) {
     CHECK(4, zd_planner_init(m, size, 1, 5, &p) == ZD_STATUS_OK);
     CHECK(4, zd_observe(p, &past) == ZD_STATUS_OK);
     CHECK(4, zd_decide(p, 10, 0, NULL, NULL, &d) == ZD_STATUS_TERMINAL_STATE);
-    CHECK(4, zd_observe(p, &o) == ZD_STATUS_OK && zd_decide(p, 10, 0, NULL, NULL, &d) == ZD_STATUS_OK);
+    ZdObservation next = o;
+    next.sequence = 1;
+    CHECK(4, zd_observe(p, &next) == ZD_STATUS_OK && zd_decide(p, 10, 0, NULL, NULL, &d) == ZD_STATUS_OK);
+    /* Time-stamped frames: a repeated or backwards frame is refused, a gap accepted. */
+    CHECK(2, zd_observe(p, &next) == ZD_STATUS_STALE_OBSERVATION);
+    next.sequence = 0;
+    CHECK(2, zd_observe(p, &next) == ZD_STATUS_STALE_OBSERVATION);
+    next.sequence = 5;
+    CHECK(2, zd_observe(p, &next) == ZD_STATUS_OK);
     free(m);
   }
 

@@ -90,6 +90,7 @@ int main(int argc, char **argv) {
   ZdDecision d;
   int step = 0, r;
   while ((r = read_observation(log, &obs)) == 1) {
+    obs.sequence = (uint32_t)step; /* one frame per step: the planner refuses repeats */
     s = zd_observe(planner, &obs);
     if (s == ZD_STATUS_OK) {
       /* Deadline: 0.75 s from now, far more than the budget needs. */

@@ -37,6 +37,8 @@ typedef enum ZdStatus {
   ZD_STATUS_NOT_INITIALISED = 10,
   // The planner is inside another call (e.g. the clock callback called back into it).
   ZD_STATUS_BUSY = 11,
+  // The observation's sequence number repeats or goes back from the last accepted one.
+  ZD_STATUS_STALE_OBSERVATION = 12,
 } ZdStatus;
 
 // The planner the C side holds a pointer to (opaque in the header): a word that says it holds
@@ -77,6 +79,11 @@ typedef struct ZdObservation {
   uint32_t count;
   // The vehicles.
   struct ZdVehicle vehicles[20];
+  // The sensor frame's sequence number: +1 per 0.75 s step. A repeated or smaller number than
+  // the last accepted one is refused (`ZD_STATUS_STALE_OBSERVATION`, belief unchanged); a
+  // larger jump (dropped frames) is accepted, and the tracks are re-anchored rather than
+  // weighted for that frame. The first frame after `zd_planner_init*` may have any number.
+  uint32_t sequence;
 } ZdObservation;
 
 // A caller clock: returns the current time in the caller's units (µs, cycles, …).

@@ -80,6 +80,8 @@ pub enum ZdStatus {
     NotInitialised = 10,
     /// The planner is inside another call (e.g. the clock callback called back into it).
     Busy = 11,
+    /// The observation's sequence number repeats or goes back from the last accepted one.
+    StaleObservation = 12,
 }
 
 impl From<Error> for ZdStatus {
@@ -90,6 +92,7 @@ impl From<Error> for ZdStatus {
             Error::EmptyBudget => ZdStatus::EmptyBudget,
             Error::TerminalState => ZdStatus::TerminalState,
             Error::NotConfigured => ZdStatus::NotInitialised,
+            Error::StaleObservation => ZdStatus::StaleObservation,
             _ => ZdStatus::InvalidInput,
         }
     }
@@ -131,6 +134,11 @@ pub struct ZdObservation {
     pub count: u32,
     /// The vehicles.
     pub vehicles: [ZdVehicle; 20],
+    /// The sensor frame's sequence number: +1 per 0.75 s step. A repeated or smaller number than
+    /// the last accepted one is refused (`ZD_STATUS_STALE_OBSERVATION`, belief unchanged); a
+    /// larger jump (dropped frames) is accepted, and the tracks are re-anchored rather than
+    /// weighted for that frame. The first frame after `zd_planner_init*` may have any number.
+    pub sequence: u32,
 }
 
 /// The outcome of one decision.
@@ -394,7 +402,9 @@ fn to_observation(o: &ZdObservation) -> Result<Observation, ZdStatus> {
         v_set: o.v_set,
         t_set: o.t_set,
     };
-    Observation::new(ego, acc, &vehicles[..count]).map_err(ZdStatus::from)
+    Observation::new(ego, acc, &vehicles[..count])
+        .map(|obs| obs.with_sequence(o.sequence))
+        .map_err(ZdStatus::from)
 }
 
 /// Feeds one observation to the planner's particle filter. A refused observation leaves the
@@ -500,7 +510,7 @@ pub unsafe extern "C" fn zd_decide(
 
 impl ZdStatus {
     /// Every status, in code order.
-    const ALL: [ZdStatus; 12] = [
+    const ALL: [ZdStatus; 13] = [
         ZdStatus::Ok,
         ZdStatus::NullPointer,
         ZdStatus::BufferTooSmall,
@@ -513,6 +523,7 @@ impl ZdStatus {
         ZdStatus::AlreadyInitialised,
         ZdStatus::NotInitialised,
         ZdStatus::Busy,
+        ZdStatus::StaleObservation,
     ];
 
     /// The status with this code, if there is one.
@@ -537,6 +548,9 @@ impl ZdStatus {
             ZdStatus::NotInitialised => b"the memory does not hold an initialised planner\0",
             ZdStatus::Busy => {
                 b"the planner is inside another call (re-entered from its clock callback?)\0"
+            }
+            ZdStatus::StaleObservation => {
+                b"the observation's sequence number repeats or goes back (stale sensor frame)\0"
             }
         }
     }

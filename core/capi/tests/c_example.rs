@@ -23,7 +23,7 @@ fn drive(steps: usize) -> Vec<ZdObservation> {
     let mut traffic = seeds::rng(es, Stream::Traffic);
     let mut agent = AgentKind::IdmMobil.build();
     let mut out = Vec::new();
-    for _ in 0..steps {
+    for step in 0..steps {
         let obs = sensor::observe(&scene, &p);
         let mut o = ZdObservation {
             ego_x: obs.ego.x,
@@ -34,6 +34,7 @@ fn drive(steps: usize) -> Vec<ZdObservation> {
             t_set: obs.acc.t_set,
             count: obs.vehicles.len() as u32,
             vehicles: [ZdVehicle::default(); 20],
+            sequence: step as u32,
         };
         for (dst, v) in o.vehicles.iter_mut().zip(&obs.vehicles) {
             *dst = ZdVehicle {
@@ -296,7 +297,7 @@ fn bad_calls_get_status_codes() {
                 .to_str()
                 .unwrap()
         };
-        let known: Vec<&str> = (0..=11).map(message).collect();
+        let known: Vec<&str> = (0..=12).map(message).collect();
         assert!(
             known
                 .iter()
@@ -306,7 +307,7 @@ fn bad_calls_get_status_codes() {
         unique.sort();
         unique.dedup();
         assert_eq!(unique.len(), known.len());
-        for c in [12, 100, -1, i32::MIN, i32::MAX] {
+        for c in [13, 100, -1, i32::MIN, i32::MAX] {
             assert_eq!(message(c), "unknown status code");
         }
     }

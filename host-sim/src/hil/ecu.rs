@@ -27,6 +27,8 @@ pub enum Request {
     Reset(u64),
     /// One observation; answer with the decision.
     Step {
+        /// The sensor frame's sequence number (+1 per step; a repeat or step back is refused).
+        sequence: u32,
         /// Ego state.
         ego: LoggedEgo,
         /// Observed vehicles.
@@ -96,13 +98,16 @@ impl EcuPlanner {
         let _ = self.controller.reseed(seed);
     }
 
-    /// One control step: belief update with the observation, then the decision.
+    /// One control step: belief update with observation number `sequence`, then the decision.
     pub fn step(
         &mut self,
+        sequence: u32,
         ego: &LoggedEgo,
         vehicles: &[LoggedVehicle],
     ) -> Result<LoggedDecision, String> {
-        let obs = super::log::observation(ego, vehicles).map_err(|e| e.to_string())?;
+        let obs = super::log::observation(ego, vehicles)
+            .map_err(|e| e.to_string())?
+            .with_sequence(sequence);
         self.controller.observe(&obs).map_err(|e| e.to_string())?;
         let d = self
             .controller
@@ -141,8 +146,12 @@ pub fn serve<R: Read, W: Write>(input: R, output: W) -> Result<(), LogError> {
                 }
                 None => Response::Error("Reset before Configure".into()),
             },
-            Request::Step { ego, vehicles } => match planner.as_mut() {
-                Some(p) => Response::Decision(p.step(&ego, &vehicles)),
+            Request::Step {
+                sequence,
+                ego,
+                vehicles,
+            } => match planner.as_mut() {
+                Some(p) => Response::Decision(p.step(sequence, &ego, &vehicles)),
                 None => Response::Error("Step before Configure".into()),
             },
             Request::Shutdown => {

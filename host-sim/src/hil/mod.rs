@@ -57,7 +57,8 @@ impl Agent for Recorder {
         let obs = sensor::observe(input.scene, input.model.params());
         let (ego, vehicles) = LogFrame::of_observation(&obs);
         let t = Instant::now();
-        let decision = self.ecu.step(&ego, &vehicles);
+        // Frames are numbered by step within the episode (the planner is reseeded at step 0).
+        let decision = self.ecu.step(self.step, &ego, &vehicles);
         let planner_ns = t.elapsed().as_nanos() as u64;
         let decided = decision
             .as_ref()
@@ -172,7 +173,7 @@ pub fn replay(path: &Path, via: Via, ecu_exe: &Path) -> Result<ReplayReport, Str
                     ecu.reset(f.planner_seed);
                 }
                 let t = Instant::now();
-                let got = ecu.step(&f.ego, &f.vehicles);
+                let got = ecu.step(f.step, &f.ego, &f.vehicles);
                 check(k, f, &got, t.elapsed().as_secs_f64() * 1e6);
             }
         }
@@ -205,6 +206,7 @@ pub fn replay(path: &Path, via: Via, ecu_exe: &Path) -> Result<ReplayReport, Str
                     call(&Request::Reset(f.planner_seed))?;
                 }
                 let req = Request::Step {
+                    sequence: f.step,
                     ego: f.ego,
                     vehicles: f.vehicles.clone(),
                 };

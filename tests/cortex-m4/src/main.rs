@@ -83,8 +83,9 @@ fn message(e: Error) -> Msg {
     s
 }
 
-fn observation(o: &Obs) -> Result<Observation, Error> {
-    Observation::new(o.ego, o.acc, o.vehicles)
+/// Frame `sequence` of a drive (numbered as the ECU numbers them: by step).
+fn observation(o: &Obs, sequence: u32) -> Result<Observation, Error> {
+    Observation::new(o.ego, o.acc, o.vehicles).map(|obs| obs.with_sequence(sequence))
 }
 
 /// Why a frame's decision differs from the recording, if it does.
@@ -201,7 +202,7 @@ fn main() -> ! {
             finish(false);
         }
         let t0 = counter.now();
-        let observed = observation(&f.obs).and_then(|o| controller.observe(&o));
+        let observed = observation(&f.obs, f.step).and_then(|o| controller.observe(&o));
         let t1 = counter.now();
         let got = observed
             .and_then(|()| controller.decide(Budget::iterations(log::ITERATIONS), &NoClock))
@@ -267,7 +268,7 @@ fn main() -> ! {
         let _ = controller.reseed(1);
         let (mut update, mut search, mut iters) = (0, 0, 0u32);
         for (k, s) in w.steps.iter().enumerate() {
-            let Ok(o) = observation(s) else {
+            let Ok(o) = observation(s, k as u32) else {
                 hprintln!("  {}: invalid observation", w.class);
                 finish(false);
             };
@@ -300,7 +301,7 @@ fn main() -> ! {
     // One int8 forward pass on the densest scene, averaged over repeats.
     if let Some(last) = log::WORST.first().and_then(|w| w.steps.last()) {
         let model = GenerativeModel::paper(log::CASE);
-        if let Ok(scene) = observation(last).and_then(|o| o.to_scene(model.params())) {
+        if let Ok(scene) = observation(last, 0).and_then(|o| o.to_scene(model.params())) {
             let net = baked::i8_network(log::CASE);
             let features = Features::of(&scene, model.params(), log::CASE);
             const REPEATS: u64 = 50;
