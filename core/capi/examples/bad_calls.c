@@ -133,6 +133,8 @@ int main(void) {
   CHECK(8, zd_planner_init_static(1, 2, &s2) == ZD_STATUS_OK);
   CHECK(8, zd_planner_init_static(1, 2, &s2) == ZD_STATUS_ALREADY_INITIALISED);
   CHECK(8, zd_decide(s2, 5, 0, NULL, NULL, &d) == ZD_STATUS_NO_OBSERVATION);
+  CHECK(8, s2 != s && zd_observe(s, &o) == ZD_STATUS_NOT_INITIALISED); /* two owners: no */
+  CHECK(8, zd_observe(s2, &o) == ZD_STATUS_OK);
   CHECK(8, zd_planner_release_static() == ZD_STATUS_OK);
   return 0;
 }

@@ -136,17 +136,19 @@ enum ZdStatus zd_planner_init(void *memory,
                               struct ZdPlanner **planner);
 
 // Initialises the library's one static planner (no caller memory needed) and stores its handle
-// in `*planner`; a second call without [`zd_planner_release_static`] fails.
+// in `*planner`; a second call without [`zd_planner_release_static`] fails. Each call hands out
+// a new handle: handles from before a release stay refused (`ZD_STATUS_NOT_INITIALISED`) — a
+// generation counter of 1 … 7 in the handle, so only a handle seven initialisations old could
+// come back to life.
 //
 // # Safety
 // `planner` must be valid for one pointer write.
 enum ZdStatus zd_planner_init_static(uint8_t case_, uint64_t seed, struct ZdPlanner **planner);
 
-// Gives the static planner back so that [`zd_planner_init_static`] may be called again. The
-// old handle is refused afterwards (`ZD_STATUS_NOT_INITIALISED`) until the next
-// `zd_planner_init_static` — which hands out the same planner, so from then on the old pointer
-// is that new handle again. Returns `ZD_STATUS_BUSY` (and releases nothing) while a call on the
-// static planner is running, `ZD_STATUS_OK` otherwise.
+// Gives the static planner back so that [`zd_planner_init_static`] may be called again. Its
+// handle is refused from then on (`ZD_STATUS_NOT_INITIALISED`), also after the next
+// `zd_planner_init_static`, which hands out a new one. Returns `ZD_STATUS_BUSY` (and releases
+// nothing) while a call on the static planner is running, `ZD_STATUS_OK` otherwise.
 enum ZdStatus zd_planner_release_static(void);
 
 // Feeds one observation to the planner's particle filter. A refused observation leaves the

@@ -44,7 +44,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 
 use core::ffi::{c_char, c_void};
 use core::mem::{align_of, size_of};
-use core::sync::atomic::{AtomicBool, Ordering};
+use core::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 
 use zerodrive_core::controller::{PaperController, Setup};
 use zerodrive_core::observation::{Observation, ObservedVehicle};
@@ -210,6 +210,41 @@ impl ZdPlanner {
 static STATIC_TAKEN: AtomicBool = AtomicBool::new(false);
 static mut STATIC_PLANNER: ZdPlanner = ZdPlanner::new();
 
+/// Generation of the static planner's handle, 1 … 7, advanced by every `zd_planner_init_static`.
+/// The handle handed out is the planner's address with the generation in its low three bits
+/// (the planner is 8-aligned, so they are free): a handle from before a release is refused even
+/// after the planner is initialised again — until the generation wraps, seven inits later.
+static STATIC_GENERATION: AtomicU8 = AtomicU8::new(0);
+const TAG_BITS: usize = 0b111;
+const _: () = assert!(
+    align_of::<ZdPlanner>() > TAG_BITS,
+    "no room for the handle tag"
+);
+
+/// The static planner's current handle.
+fn static_handle(generation: u8) -> *mut ZdPlanner {
+    (&raw mut STATIC_PLANNER)
+        .cast::<u8>()
+        .wrapping_add(generation as usize)
+        .cast()
+}
+
+/// Resolves a handle: a tagged handle of the static planner to the planner itself (or
+/// `NotInitialised` if its generation is not the current one); any other pointer unchanged.
+fn resolve(p: *mut ZdPlanner) -> Result<*mut ZdPlanner, ZdStatus> {
+    let base = (&raw mut STATIC_PLANNER) as usize;
+    let addr = p as usize;
+    if addr & !TAG_BITS != base {
+        return Ok(p);
+    }
+    let current = STATIC_GENERATION.load(Ordering::Acquire) as usize;
+    if STATIC_TAKEN.load(Ordering::Acquire) && current != 0 && addr & TAG_BITS == current {
+        Ok(&raw mut STATIC_PLANNER)
+    } else {
+        Err(ZdStatus::NotInitialised)
+    }
+}
+
 /// Bytes of memory a planner needs.
 #[unsafe(no_mangle)]
 pub extern "C" fn zd_planner_size() -> usize {
@@ -273,7 +308,10 @@ pub unsafe extern "C" fn zd_planner_init(
 }
 
 /// Initialises the library's one static planner (no caller memory needed) and stores its handle
-/// in `*planner`; a second call without [`zd_planner_release_static`] fails.
+/// in `*planner`; a second call without [`zd_planner_release_static`] fails. Each call hands out
+/// a new handle: handles from before a release stay refused (`ZD_STATUS_NOT_INITIALISED`) — a
+/// generation counter of 1 … 7 in the handle, so only a handle seven initialisations old could
+/// come back to life.
 ///
 /// # Safety
 /// `planner` must be valid for one pointer write.
@@ -296,16 +334,17 @@ pub unsafe extern "C" fn zd_planner_init_static(
     // SAFETY: the flag above hands the static to exactly one owner at a time, so this is the
     // only reference to it.
     let status = unsafe { &mut *p }.init(case, seed);
+    let generation = STATIC_GENERATION.load(Ordering::Acquire) % 7 + 1;
+    STATIC_GENERATION.store(generation, Ordering::Release);
     // SAFETY: `planner` is non-null and valid for one pointer write.
-    unsafe { planner.write(p) };
+    unsafe { planner.write(static_handle(generation)) };
     status
 }
 
-/// Gives the static planner back so that [`zd_planner_init_static`] may be called again. The
-/// old handle is refused afterwards (`ZD_STATUS_NOT_INITIALISED`) until the next
-/// `zd_planner_init_static` — which hands out the same planner, so from then on the old pointer
-/// is that new handle again. Returns `ZD_STATUS_BUSY` (and releases nothing) while a call on the
-/// static planner is running, `ZD_STATUS_OK` otherwise.
+/// Gives the static planner back so that [`zd_planner_init_static`] may be called again. Its
+/// handle is refused from then on (`ZD_STATUS_NOT_INITIALISED`), also after the next
+/// `zd_planner_init_static`, which hands out a new one. Returns `ZD_STATUS_BUSY` (and releases
+/// nothing) while a call on the static planner is running, `ZD_STATUS_OK` otherwise.
 #[unsafe(no_mangle)]
 pub extern "C" fn zd_planner_release_static() -> ZdStatus {
     let p = &raw mut STATIC_PLANNER;
@@ -343,6 +382,7 @@ impl Drop for Entered<'_> {
 /// `p` must be null or valid for reads of a whole `ZdPlanner` (a handle from `zd_planner_init*`
 /// whose memory is still live, or memory the caller owns).
 unsafe fn enter<'a>(p: *mut ZdPlanner) -> Result<Entered<'a>, ZdStatus> {
+    let p = resolve(p)?;
     check_ptr(p.cast_const())?;
     // SAFETY: non-null and aligned (checked), valid for reads per the contract. Fields are
     // reached through raw pointers so a call made from inside another (the clock callback)
