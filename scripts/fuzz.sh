@@ -3,7 +3,7 @@
 # (cargo-fuzz, nightly), debug assertions and overflow checks on. A crash, panic or failed
 # assertion fails the script; what the fuzzer finds stays in fuzz/artifacts (git-ignored) and is
 # never committed. Installs the nightly toolchain and cargo-fuzz if they are missing; if nightly
-# cannot be had, prints one SKIPPED line and exits 0.
+# or cargo-fuzz cannot be had, prints one SKIPPED line and exits 0.
 #
 # Usage: scripts/fuzz.sh [seconds per target] [target ...]
 set -euo pipefail
@@ -19,7 +19,10 @@ if ! rustup run nightly rustc --version > /dev/null 2>&1; then
   fi
 fi
 if ! cargo fuzz --version > /dev/null 2>&1; then
-  cargo install cargo-fuzz --locked -q
+  if ! cargo install cargo-fuzz --locked -q; then
+    echo "SKIPPED: fuzzing — cargo-fuzz could not be installed from crates.io"
+    exit 0
+  fi
 fi
 cd fuzz
 cargo +nightly fuzz build -a > /dev/null 2>&1 || { cargo +nightly fuzz build -a; exit 1; }
