@@ -13,7 +13,7 @@
 
 use crate::idm::{self, Leader};
 use crate::params::{DriverParams, Params};
-use crate::scene::{Drivers, MAX_HALF_LANE, Neighbour, Scene};
+use crate::scene::{Drivers, LaneQueries, MAX_HALF_LANE, Neighbour, Scene};
 
 /// The two numbers MOBIL computes for one candidate change.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,13 +80,14 @@ fn as_idm_leader(n: Option<Neighbour>) -> Option<Leader> {
 
 /// The surroundings of vehicle `r` for a change in direction `dir` (`+1` left, `-1` right).
 /// `None` when `r` is between lanes or the target is off the road.
-pub fn surroundings(
-    scene: &Scene,
+pub fn surroundings<Q: LaneQueries + ?Sized>(
+    lanes: &Q,
     drivers: &Drivers,
     params: &Params,
     r: usize,
     dir: i8,
 ) -> Option<Surroundings> {
+    let scene = lanes.scene();
     let me = scene.vehicle(r);
     if me.is_between_lanes() {
         return None;
@@ -96,28 +97,28 @@ pub fn surroundings(
         return None;
     }
     let (lane, target) = (me.half_lane / 2, (target_half / 2) as u8);
-    let leader_own = as_idm_leader(scene.leader_in_lane(r, lane, None, params));
-    let leader_target = as_idm_leader(scene.leader_in_lane(r, target, None, params));
+    let leader_own = as_idm_leader(lanes.leader_in_lane(r, lane, None, params));
+    let leader_target = as_idm_leader(lanes.leader_in_lane(r, target, None, params));
 
     let (mut new_follower_accel, mut follower_gain) = (None, 0.0);
-    if let Some(n) = scene.follower_in_lane(r, target, None, params) {
+    if let Some(n) = lanes.follower_in_lane(r, target, None, params) {
         let a_n_new = idm_towards(scene, drivers, n.index, Some(as_leader_of(scene, r, n)));
         let a_n = idm_towards(
             scene,
             drivers,
             n.index,
-            scene.leader_in_lane(n.index, target, Some(r), params),
+            lanes.leader_in_lane(n.index, target, Some(r), params),
         );
         new_follower_accel = Some(a_n_new);
         follower_gain += a_n_new - a_n;
     }
-    if let Some(o) = scene.follower_in_lane(r, lane, None, params) {
+    if let Some(o) = lanes.follower_in_lane(r, lane, None, params) {
         let a_o = idm_towards(scene, drivers, o.index, Some(as_leader_of(scene, r, o)));
         let a_o_new = idm_towards(
             scene,
             drivers,
             o.index,
-            scene.leader_in_lane(o.index, lane, Some(r), params),
+            lanes.leader_in_lane(o.index, lane, Some(r), params),
         );
         follower_gain += a_o_new - a_o;
     }
@@ -167,10 +168,19 @@ pub fn both_sides(
 
 /// MOBIL's decision for vehicle `r`: `Some(dir)` to start a change, `None` to stay.
 pub fn decide(scene: &Scene, drivers: &Drivers, params: &Params, r: usize) -> Option<i8> {
-    decide_with(
-        &both_sides(scene, drivers, params, r),
-        &drivers.driver(scene, r),
-    )
+    decide_in(scene, drivers, params, r)
+}
+
+/// [`decide`] with the lane queries of `lanes` (the generative model passes a scene with its
+/// per-step [`crate::scene::Order`]).
+pub fn decide_in<Q: LaneQueries + ?Sized>(
+    lanes: &Q,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+) -> Option<i8> {
+    let sides = [-1i8, 1].map(|dir| surroundings(lanes, drivers, params, r, dir));
+    decide_with(&sides, &drivers.driver(lanes.scene(), r))
 }
 
 /// MOBIL's decision from precomputed surroundings ([`both_sides`]) for `driver`: the wanted

@@ -28,7 +28,7 @@ use crate::error::Error;
 use crate::mobil::{self, idm_towards};
 use crate::params::Params;
 use crate::rng::Rng;
-use crate::scene::{Drivers, N_MAX, Scene};
+use crate::scene::{Drivers, LaneQueries, N_MAX, Order, Ordered, Scene};
 
 /// Which of the paper's two test cases the model runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -216,12 +216,18 @@ impl GenerativeModel {
 
     /// Step 2: lane changes of the surrounding vehicles.
     fn surrounding_lane_changes(&self, scene: &mut Scene, drivers: &Drivers) {
+        // Lane changes move nobody longitudinally: one order serves every query of the phase.
+        let order = Order::of(scene);
         for i in 1..scene.len() {
             let car = *scene.vehicle(i);
             let dir = if car.is_between_lanes() {
                 Some(car.lane_change)
             } else {
-                mobil::decide(scene, drivers, &self.params, i)
+                let lanes = Ordered {
+                    scene,
+                    order: &order,
+                };
+                mobil::decide_in(&lanes, drivers, &self.params, i)
             };
             if let Some(dir) = dir {
                 scene.vehicle_mut(i).shift_lateral(dir);
@@ -233,10 +239,15 @@ impl GenerativeModel {
     fn longitudinal(&self, scene: &mut Scene, drivers: &Drivers, rng: &mut Rng) {
         let p = &self.params;
         let n = scene.len();
+        let order = Order::of(scene);
+        let lanes = Ordered {
+            scene,
+            order: &order,
+        };
         let mut accel = [0.0f32; N_MAX + 1];
         let mut leader = [usize::MAX; N_MAX + 1];
         for i in 0..n {
-            let l = scene.leader(i, p);
+            let l = lanes.leader(i, p);
             leader[i] = l.map_or(usize::MAX, |l| l.index);
             let mut a = idm_towards(scene, drivers, i, l);
             if i > 0 {
@@ -246,26 +257,11 @@ impl GenerativeModel {
         }
 
         // Front to back, so each leader's new position is known before its follower's cap.
-        let mut order = [0usize; N_MAX + 1];
-        for (k, o) in order.iter_mut().enumerate().take(n) {
-            *o = k;
-        }
-        let ahead = |s: &Scene, a: usize, b: usize| {
-            let (xa, xb) = (s.vehicle(a).x, s.vehicle(b).x);
-            xa > xb || (xa == xb && a > b)
-        };
-        for k in 1..n {
-            let mut j = k;
-            while j > 0 && ahead(scene, order[j], order[j - 1]) {
-                order.swap(j, j - 1);
-                j -= 1;
-            }
-        }
-
         let mut new_x = [0.0f32; N_MAX + 1];
         let mut new_v = [0.0f32; N_MAX + 1];
         let mut done = [false; N_MAX + 1];
-        for &i in order.iter().take(n) {
+        for &i in order.rear_to_front().iter().rev() {
+            let i = i as usize;
             let me = *scene.vehicle(i);
             let mut a = accel[i];
             let l = leader[i];

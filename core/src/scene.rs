@@ -248,7 +248,7 @@ impl Scene {
         skip: Option<usize>,
         params: &Params,
     ) -> Option<Neighbour> {
-        self.nearest_in_lane(r, lane, skip, params, true)
+        LaneQueries::leader_in_lane(self, r, lane, skip, params)
     }
 
     /// The nearest vehicle in `lane` behind vehicle `r`, ignoring `r` and `skip`.
@@ -259,68 +259,28 @@ impl Scene {
         skip: Option<usize>,
         params: &Params,
     ) -> Option<Neighbour> {
-        self.nearest_in_lane(r, lane, skip, params, false)
-    }
-
-    fn nearest_in_lane(
-        &self,
-        r: usize,
-        lane: u8,
-        skip: Option<usize>,
-        params: &Params,
-        ahead: bool,
-    ) -> Option<Neighbour> {
-        // The hot loop of MOBIL (a handful of calls per car per step): one pass over the
-        // vehicles in index order, comparing (x, index) keys held in registers, with no
-        // bounds-checked lookups.
-        let xr = self.vehicle(r).x;
-        let skip = skip.unwrap_or(usize::MAX);
-        // Whether key (x, i) is after key (y, j) in the order (x, index).
-        let after = |x: f32, i: usize, y: f32, j: usize| x > y || (x == y && i > j);
-        let mut best: Option<(usize, f32)> = None;
-        for (j, v) in core::iter::once(&self.ego).chain(&self.others).enumerate() {
-            if j == r || j == skip || !v.occupies(lane) {
-                continue;
-            }
-            let xj = v.x;
-            if after(xj, j, xr, r) != ahead {
-                continue;
-            }
-            // Nearest ahead is the smallest (x, index) ahead of r; nearest behind the largest.
-            let better = match best {
-                None => true,
-                Some((b, xb)) => after(xb, b, xj, j) == ahead,
-            };
-            if better {
-                best = Some((j, xj));
-            }
-        }
-        best.map(|(j, _)| {
-            let vj = self.vehicle(j);
-            let half = 0.5 * (self.length(j, params) + self.length(r, params));
-            let gap = if ahead {
-                vj.x - xr - half
-            } else {
-                xr - vj.x - half
-            };
-            Neighbour {
-                index: j,
-                gap,
-                v: vj.v,
-            }
-        })
+        LaneQueries::follower_in_lane(self, r, lane, skip, params)
     }
 
     /// The leader of vehicle `r`: the nearest vehicle ahead in any lane `r` occupies.
     pub fn leader(&self, r: usize, params: &Params) -> Option<Neighbour> {
-        let (lo, hi) = self.vehicle(r).lanes();
-        let a = self.leader_in_lane(r, lo, None, params);
-        let b = if hi != lo {
-            self.leader_in_lane(r, hi, None, params)
+        LaneQueries::leader(self, r, params)
+    }
+
+    /// Vehicle `j` as the neighbour of `r` found ahead of (or behind) it: the bumper-to-bumper gap.
+    fn neighbour(&self, r: usize, j: usize, ahead: bool, params: &Params) -> Neighbour {
+        let (xr, vj) = (self.vehicle(r).x, self.vehicle(j));
+        let half = 0.5 * (self.length(j, params) + self.length(r, params));
+        let gap = if ahead {
+            vj.x - xr - half
         } else {
-            None
+            xr - vj.x - half
         };
-        nearer(a, b)
+        Neighbour {
+            index: j,
+            gap,
+            v: vj.v,
+        }
     }
 
     /// Whether vehicles `i` and `j` share a lane and overlap longitudinally.
@@ -359,6 +319,189 @@ pub(crate) fn nearer(a: Option<Neighbour>, b: Option<Neighbour>) -> Option<Neigh
         (Some(x), Some(y)) => Some(if y.gap < x.gap { y } else { x }),
         (x, None) => x,
         (None, y) => y,
+    }
+}
+
+/// Whether key `(x, i)` comes after key `(y, j)` in the strict order (x, index) of "ahead": where
+/// two vehicles share an `x`, the one with the larger index counts as ahead.
+fn after(x: f32, i: usize, y: f32, j: usize) -> bool {
+    x > y || (x == y && i > j)
+}
+
+/// Lane queries — the nearest vehicle ahead or behind in a lane — answered either by scanning
+/// every vehicle ([`Scene`] itself) or by walking a precomputed order ([`Ordered`], what `G` uses
+/// for the many queries of one step). Both give the same neighbour: the nearest in the strict
+/// order (x, index) among the vehicles that occupy the lane.
+pub trait LaneQueries {
+    /// The scene queried.
+    fn scene(&self) -> &Scene;
+
+    /// The nearest vehicle in `lane` ahead of (`ahead`) or behind vehicle `r`, ignoring `r` and
+    /// `skip`.
+    fn nearest_in_lane(
+        &self,
+        r: usize,
+        lane: u8,
+        skip: Option<usize>,
+        params: &Params,
+        ahead: bool,
+    ) -> Option<Neighbour>;
+
+    /// The nearest vehicle in `lane` ahead of `r`, ignoring `r` and `skip`.
+    fn leader_in_lane(
+        &self,
+        r: usize,
+        lane: u8,
+        skip: Option<usize>,
+        params: &Params,
+    ) -> Option<Neighbour> {
+        self.nearest_in_lane(r, lane, skip, params, true)
+    }
+
+    /// The nearest vehicle in `lane` behind `r`, ignoring `r` and `skip`.
+    fn follower_in_lane(
+        &self,
+        r: usize,
+        lane: u8,
+        skip: Option<usize>,
+        params: &Params,
+    ) -> Option<Neighbour> {
+        self.nearest_in_lane(r, lane, skip, params, false)
+    }
+
+    /// The leader of `r`: the nearest vehicle ahead in any lane `r` occupies.
+    fn leader(&self, r: usize, params: &Params) -> Option<Neighbour> {
+        let (lo, hi) = self.scene().vehicle(r).lanes();
+        let a = self.leader_in_lane(r, lo, None, params);
+        let b = if hi != lo {
+            self.leader_in_lane(r, hi, None, params)
+        } else {
+            None
+        };
+        nearer(a, b)
+    }
+}
+
+impl LaneQueries for Scene {
+    fn scene(&self) -> &Scene {
+        self
+    }
+
+    /// One pass over the vehicles in index order, keeping the best (x, index) key so far.
+    fn nearest_in_lane(
+        &self,
+        r: usize,
+        lane: u8,
+        skip: Option<usize>,
+        params: &Params,
+        ahead: bool,
+    ) -> Option<Neighbour> {
+        let xr = self.vehicle(r).x;
+        let skip = skip.unwrap_or(usize::MAX);
+        let mut best: Option<(usize, f32)> = None;
+        for (j, v) in core::iter::once(&self.ego).chain(&self.others).enumerate() {
+            if j == r || j == skip || !v.occupies(lane) {
+                continue;
+            }
+            let xj = v.x;
+            if after(xj, j, xr, r) != ahead {
+                continue;
+            }
+            // Nearest ahead is the smallest (x, index) ahead of r; nearest behind the largest.
+            let better = match best {
+                None => true,
+                Some((b, xb)) => after(xb, b, xj, j) == ahead,
+            };
+            if better {
+                best = Some((j, xj));
+            }
+        }
+        best.map(|(j, _)| self.neighbour(r, j, ahead, params))
+    }
+}
+
+/// The vehicles of a scene sorted by the strict order (x, index), and each one's rank in it.
+/// Valid while no vehicle moves longitudinally — lane changes do not change it — so the
+/// generative model computes it once per step for all of the step's lane queries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Order {
+    sorted: [u8; N_MAX + 1],
+    rank: [u8; N_MAX + 1],
+    len: u8,
+}
+
+impl Order {
+    /// The order of `scene`'s vehicles (insertion sort: at most 21 of them).
+    pub fn of(scene: &Scene) -> Self {
+        let n = scene.len().min(N_MAX + 1);
+        let mut sorted = [0u8; N_MAX + 1];
+        for (k, o) in sorted.iter_mut().enumerate().take(n) {
+            *o = k as u8;
+        }
+        let key = |i: u8| (scene.vehicle(i as usize).x, i as usize);
+        for k in 1..n {
+            let mut j = k;
+            while j > 0 {
+                let ((xa, a), (xb, b)) = (key(sorted[j - 1]), key(sorted[j]));
+                if !after(xa, a, xb, b) {
+                    break;
+                }
+                sorted.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        let mut rank = [0u8; N_MAX + 1];
+        for (k, &i) in sorted.iter().enumerate().take(n) {
+            rank[i as usize] = k as u8;
+        }
+        Self {
+            sorted,
+            rank,
+            len: n as u8,
+        }
+    }
+
+    /// Vehicle indices from the rearmost to the frontmost.
+    pub fn rear_to_front(&self) -> &[u8] {
+        &self.sorted[..self.len as usize]
+    }
+}
+
+/// A scene with its [`Order`]: lane queries walk outwards from the vehicle's rank and stop at the
+/// first vehicle in the lane, instead of scanning every vehicle.
+#[derive(Clone, Copy, Debug)]
+pub struct Ordered<'a> {
+    /// The scene (its positions must be those the order was computed from).
+    pub scene: &'a Scene,
+    /// Its order.
+    pub order: &'a Order,
+}
+
+impl LaneQueries for Ordered<'_> {
+    fn scene(&self) -> &Scene {
+        self.scene
+    }
+
+    fn nearest_in_lane(
+        &self,
+        r: usize,
+        lane: u8,
+        skip: Option<usize>,
+        params: &Params,
+        ahead: bool,
+    ) -> Option<Neighbour> {
+        let order = self.order.rear_to_front();
+        let k = self.order.rank.get(r).map_or(0, |&k| k as usize);
+        let fits = |&&j: &&u8| {
+            let j = j as usize;
+            j != r && Some(j) != skip && self.scene.vehicle(j).occupies(lane)
+        };
+        let found = if ahead {
+            order.get(k + 1..).and_then(|s| s.iter().find(fits))
+        } else {
+            order.get(..k).and_then(|s| s.iter().rev().find(fits))
+        };
+        found.map(|&j| self.scene.neighbour(r, j as usize, ahead, params))
     }
 }
 
@@ -404,6 +547,47 @@ impl Drivers {
 
 #[cfg(test)]
 mod tests {
+    /// The walk over a precomputed order finds exactly the neighbour the scan finds, for every
+    /// vehicle, lane, skip and direction — ties in `x` included.
+    #[test]
+    fn ordered_queries_equal_the_scan() {
+        let p = Params::default();
+        let mut rng = crate::rng::Rng::from_seed(42);
+        for _ in 0..300 {
+            let n = rng.below(21) as usize;
+            let car = |rng: &mut crate::rng::Rng| VehicleState {
+                // Coarse positions, so equal x (ties broken by index) are common.
+                x: (rng.below(40) as f32 - 20.0) * 5.0,
+                v: 20.0,
+                half_lane: rng.below(7) as u8,
+                lane_change: 0,
+            };
+            let ego = car(&mut rng);
+            let others: heapless::Vec<VehicleState, N_MAX> =
+                (0..n).map(|_| car(&mut rng)).collect();
+            let s = Scene::new(ego, AccState::NORMAL, &others).unwrap();
+            let order = Order::of(&s);
+            let walk = Ordered {
+                scene: &s,
+                order: &order,
+            };
+            for r in 0..s.len() {
+                for lane in 0..LANES {
+                    for skip in [None, Some(0), Some(1), Some(n / 2 + 1)] {
+                        for ahead in [true, false] {
+                            assert_eq!(
+                                walk.nearest_in_lane(r, lane, skip, &p, ahead),
+                                LaneQueries::nearest_in_lane(&s, r, lane, skip, &p, ahead),
+                                "r {r} lane {lane} skip {skip:?} ahead {ahead}"
+                            );
+                        }
+                    }
+                }
+                assert_eq!(walk.leader(r, &p), s.leader(r, &p));
+            }
+        }
+    }
+
     use super::*;
 
     fn scene(others: &[VehicleState]) -> Scene {
