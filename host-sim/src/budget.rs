@@ -19,12 +19,8 @@ use std::cell::RefCell;
 use std::time::Instant;
 
 use serde::Serialize;
-use zerodrive_core::controller::{EvaluatorKind, Setup, Start};
-use zerodrive_core::network::NetworkF32;
-use zerodrive_core::network::baked;
-use zerodrive_core::network::int8::NetworkI8;
-use zerodrive_core::scene::Scene;
-use zerodrive_core::search::{Budget, Clock, Evaluator, SearchConfig};
+use zerodrive_core::controller::{EvaluatorKind, Setup};
+use zerodrive_core::search::{Budget, Clock, SearchConfig};
 use zerodrive_core::{Case, GenerativeModel};
 
 use crate::agents::{NetKind, host_controller};
@@ -172,16 +168,16 @@ pub struct BudgetOptions {
     pub iterations: u32,
 }
 
-fn time_case<E: Evaluator<Scene>>(
+fn time_case(
     c: &TimingCase,
     model: &GenerativeModel,
     iterations: u32,
-    ev: &mut E,
+    network: EvaluatorKind,
     out: &mut Samples,
 ) -> Result<(), String> {
     let setup = Setup {
         model: *model,
-        network: EvaluatorKind::Uniform, // the caller's evaluator decides (`decide_with`)
+        network,
         search: SearchConfig::MCTS_NN,
         seed: 1,
     };
@@ -203,7 +199,7 @@ fn time_case<E: Evaluator<Scene>>(
         let start = rec.now();
         let budget = Budget::iterations_until(iterations, u64::MAX);
         let d = planner
-            .decide_with(ev, Start::Belief, budget, &rec)
+            .decide(budget, &rec)
             .map_err(|e| format!("{}: {e}", c.class))?;
         let r = rec.readings.borrow();
         for w in r.windows(2) {
@@ -260,25 +256,13 @@ pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
             .take(opts.scenes),
     );
     let mut s = Samples::default();
+    // The deployed unit with the case's baked network: what an ECU would time.
+    let network = match opts.net {
+        NetKind::I8 => EvaluatorKind::BakedI8,
+        NetKind::F32 => EvaluatorKind::BakedF32,
+    };
     for c in &cases {
-        match opts.net {
-            NetKind::I8 => {
-                let mut ev = NetworkI8 {
-                    network: baked::i8_network(opts.case),
-                    params: &p,
-                    case: opts.case,
-                };
-                time_case(c, &model, opts.iterations, &mut ev, &mut s)?
-            }
-            NetKind::F32 => {
-                let mut ev = NetworkF32 {
-                    weights: baked::f32_weights(opts.case),
-                    params: &p,
-                    case: opts.case,
-                };
-                time_case(c, &model, opts.iterations, &mut ev, &mut s)?
-            }
-        }
+        time_case(c, &model, opts.iterations, network, &mut s)?;
     }
     let dt_us = p.dt as f64 * 1e6;
     let iteration = Spread::of(&s.iteration);

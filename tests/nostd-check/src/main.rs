@@ -1,4 +1,5 @@
-//! no_std link check: runs the core's generative model without `std` or `alloc`.
+//! no_std link check: runs the core's generative model and its deployed `Controller` without
+//! `std` or `alloc`.
 //!
 //! Exit status 0 when a few steps of the model ran and stayed valid, 1 otherwise.
 #![no_std]
@@ -7,8 +8,9 @@
 use core::panic::PanicInfo;
 
 use zerodrive_core::belief::ParticleFilter;
+use zerodrive_core::controller::{Controller, Setup, Start};
 use zerodrive_core::observation::{Observation, ObservedVehicle};
-use zerodrive_core::search::{Budget, NoClock, Node, Planner, SearchConfig, UniformEvaluator};
+use zerodrive_core::search::{Budget, NoClock, Node};
 use zerodrive_core::{
     AccState, Action, Case, DriverParams, Drivers, GenerativeModel, Rng, Scene, VehicleState,
 };
@@ -44,17 +46,12 @@ fn drive() -> Result<(), zerodrive_core::Error> {
     }
     scene.validate(model.params())?;
 
-    // The planner with its particle filter, on the stack: search, observe, decide.
-    let mut planner = Planner::<[Node<Scene>; 32], ParticleFilter<16>>::with_particle_filter(
-        SearchConfig::MCTS_NN,
-    );
-    planner.reseed_all(7);
-    let mut ev = UniformEvaluator { value: 10.0 };
-    planner.decide(
-        &model,
-        &drivers,
-        &scene,
-        &mut ev,
+    // The deployed unit (int8 network baked in) on the stack: search from a known state,
+    // observe, decide from the belief.
+    let mut controller = Controller::<[Node<Scene>; 32], ParticleFilter<16>>::new();
+    controller.configure(Setup::deployed(Case::Exit, 7))?;
+    controller.decide_at(
+        Start::State(&scene, &drivers),
         Budget::iterations(20),
         &NoClock,
     )?;
@@ -65,8 +62,8 @@ fn drive() -> Result<(), zerodrive_core::Error> {
         vx: 18.0,
         vy: 0.0,
     };
-    planner.observe(&Observation::new(scene.ego, scene.acc, &[car])?, &model)?;
-    let d = planner.decide_from_belief(&model, &mut ev, Budget::iterations(20), &NoClock)?;
+    controller.observe(&Observation::new(scene.ego, scene.acc, &[car])?.with_sequence(0))?;
+    let d = controller.decide(Budget::iterations(20), &NoClock)?;
     if d.iterations == 20 {
         Ok(())
     } else {
