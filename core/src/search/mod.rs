@@ -8,7 +8,8 @@
 //!
 //! - [`tree`]: the fixed-capacity arena of state nodes.
 //! - [`mcts`]: selection, widening, expansion, backup, the root policy.
-//! - [`planner`]: the [`planner::Planner`] an ECU loop holds, with its budget, clock and decision.
+//! - [`planner`]: the [`planner::Planner`] (tree + belief) inside the deployed controller, with
+//!   its budget, clock and decision.
 
 pub mod mcts;
 pub mod planner;

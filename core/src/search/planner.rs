@@ -1,4 +1,5 @@
-//! The [`Planner`]: the one type an ECU control loop holds.
+//! The [`Planner`]: search tree + belief + random stream, the engine inside the deployed
+//! [`crate::controller::Controller`] (which adds the model and the network; an ECU holds that).
 //!
 //! Created once — `Planner::new()` is a `const fn`, so its memory can sit in a `static`; on the
 //! host [`Planner::with_storage`] takes a boxed slice built element by element, so no megabyte-
