@@ -11,11 +11,24 @@ use zerodrive_capi::*;
 
 #[derive(Arbitrary, Debug)]
 enum Call {
-    Init { case: u8, seed: u64 },
-    InitStatic { case: u8, seed: u64 },
+    Init {
+        case: u8,
+        seed: u64,
+    },
+    InitStatic {
+        case: u8,
+        seed: u64,
+    },
     ReleaseStatic,
-    Observe { on_static: bool, bytes: Vec<u8> },
-    Decide { on_static: bool, iterations: u16, deadline: Option<u64> },
+    Observe {
+        on_static: bool,
+        bytes: Vec<u8>,
+    },
+    Decide {
+        on_static: bool,
+        iterations: u16,
+        deadline: Option<u64>,
+    },
     Message(i32),
 }
 
@@ -55,7 +68,11 @@ fuzz_target!(|calls: Vec<Call>| {
                     let p = if *on_static { stat } else { own };
                     let _ = zd_observe(p, &o);
                 }
-                Call::Decide { on_static, iterations, deadline } => {
+                Call::Decide {
+                    on_static,
+                    iterations,
+                    deadline,
+                } => {
                     let p = if *on_static { stat } else { own };
                     let mut d = ZdDecision::default();
                     let (f, t): (ZdClockFn, u64) = match deadline {

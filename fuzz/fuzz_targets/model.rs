@@ -6,7 +6,8 @@ use libfuzzer_sys::arbitrary::{self, Arbitrary};
 use libfuzzer_sys::fuzz_target;
 use zerodrive_core::network::{Features, baked};
 use zerodrive_core::{
-    AccState, Action, Case, DriverParams, Drivers, GenerativeModel, Params, Rng, Scene, VehicleState,
+    AccState, Action, Case, DriverParams, Drivers, GenerativeModel, Params, Rng, Scene,
+    VehicleState,
 };
 
 #[derive(Arbitrary, Debug)]
@@ -47,7 +48,11 @@ fn set(p: &mut Params, k: u8, v: f32) {
 }
 
 fuzz_target!(|input: Input| {
-    let case = if input.exit { Case::Exit } else { Case::Continuous };
+    let case = if input.exit {
+        Case::Exit
+    } else {
+        Case::Continuous
+    };
     let mut params = Params::default();
     for &(k, v) in input.params.iter().take(8) {
         set(&mut params, k, v);
@@ -55,10 +60,27 @@ fuzz_target!(|input: Input| {
     let Ok(model) = GenerativeModel::new(params, case) else {
         return;
     };
-    let v = |(x, v, h, l): (f32, f32, u8, i8)| VehicleState { x, v, half_lane: h, lane_change: l };
+    let v = |(x, v, h, l): (f32, f32, u8, i8)| VehicleState {
+        x,
+        v,
+        half_lane: h,
+        lane_change: l,
+    };
     let others: Vec<VehicleState> = input.cars.iter().take(22).map(|c| v(c.0)).collect();
-    let drivers: Vec<DriverParams> = input.cars.iter().take(22).map(|c| DriverParams::from_array(c.1)).collect();
-    let Ok(mut scene) = Scene::new(v(input.ego), AccState { v_set: input.acc.0, t_set: input.acc.1 }, &others) else {
+    let drivers: Vec<DriverParams> = input
+        .cars
+        .iter()
+        .take(22)
+        .map(|c| DriverParams::from_array(c.1))
+        .collect();
+    let Ok(mut scene) = Scene::new(
+        v(input.ego),
+        AccState {
+            v_set: input.acc.0,
+            t_set: input.acc.1,
+        },
+        &others,
+    ) else {
         return;
     };
     let Ok(drivers) = Drivers::new(&drivers) else {
@@ -70,7 +92,9 @@ fuzz_target!(|input: Input| {
         let _ = baked::i8_network(case).forward(&f);
         let _ = baked::f32_weights(case).forward(&f);
         let _ = model.legal_actions(&scene, &drivers);
-        let Some(action) = Action::from_index(a as usize % 5) else { return };
+        let Some(action) = Action::from_index(a as usize % 5) else {
+            return;
+        };
         if model.step(&mut scene, &drivers, action, &mut rng).is_err() {
             return;
         }
