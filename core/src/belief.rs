@@ -399,22 +399,25 @@ impl<const M: usize> ParticleFilter<M> {
             let leader = scene.leader(i, p).map(|l| Leader { gap: l.gap, v: l.v });
             (v.half_lane, leader)
         };
+        // Where it can be after its lateral move: in place, half a lane right, half a lane left
+        // (a vehicle between lanes moves on by ±1: observations are validated).
         let stay = after(None);
         let right = after(Some(-1));
         let left = after(Some(1));
-        let forced = me.is_between_lanes().then(|| after(Some(me.lane_change)));
         let inv_two_var = 1.0 / (2.0 * p.sigma_vel * p.sigma_vel).max(1e-12);
         let ln_gamma_lane = libm::logf(GAMMA_LANE);
         let mut max_log = f32::NEG_INFINITY;
         for k in 0..M {
             let driver = DriverParams::from_array(decode(&track.particles[k]));
-            let (predicted_lane, leader) = match forced {
-                Some(f) => f,
-                None => match mobil::decide_with(&sides, &driver) {
-                    None => stay,
-                    Some(d) if d < 0 => right,
-                    Some(_) => left,
-                },
+            let dir = if me.is_between_lanes() {
+                Some(me.lane_change)
+            } else {
+                mobil::decide_with(&sides, &driver)
+            };
+            let (predicted_lane, leader) = match dir.map(i8::signum) {
+                Some(-1) => right,
+                Some(1) => left,
+                _ => stay,
             };
             let a = idm::acceleration(&driver, me.v, leader) + p.sigma_vel / p.dt * rng.normal();
             let (_, v_pred) = integrate(me.v, a.max(-p.b_max), p.dt);

@@ -176,8 +176,11 @@ impl GenerativeModel {
     ) -> Transition {
         let p = &self.params;
         let lane_change_started = self.apply_ego_action(scene, action);
-        self.surrounding_lane_changes(scene, drivers);
-        self.longitudinal(scene, drivers, rng);
+        // Nothing moves longitudinally before the integration at the end of the step: one order
+        // of the vehicles serves every lane query of the lateral and the longitudinal phase.
+        let order = Order::of(scene);
+        self.surrounding_lane_changes(scene, drivers, &order);
+        self.longitudinal(scene, drivers, &order, rng);
 
         let v = scene.ego.v;
         let mut reward = 1.0 - libm::fabsf(v - p.v_des) / p.v_des;
@@ -215,18 +218,13 @@ impl GenerativeModel {
     }
 
     /// Step 2: lane changes of the surrounding vehicles.
-    fn surrounding_lane_changes(&self, scene: &mut Scene, drivers: &Drivers) {
-        // Lane changes move nobody longitudinally: one order serves every query of the phase.
-        let order = Order::of(scene);
+    fn surrounding_lane_changes(&self, scene: &mut Scene, drivers: &Drivers, order: &Order) {
         for i in 1..scene.len() {
             let car = *scene.vehicle(i);
             let dir = if car.is_between_lanes() {
                 Some(car.lane_change)
             } else {
-                let lanes = Ordered {
-                    scene,
-                    order: &order,
-                };
+                let lanes = Ordered { scene, order };
                 mobil::decide_in(&lanes, drivers, &self.params, i)
             };
             if let Some(dir) = dir {
@@ -236,14 +234,10 @@ impl GenerativeModel {
     }
 
     /// Steps 3–5: accelerations, noise, the noise cap and integration.
-    fn longitudinal(&self, scene: &mut Scene, drivers: &Drivers, rng: &mut Rng) {
+    fn longitudinal(&self, scene: &mut Scene, drivers: &Drivers, order: &Order, rng: &mut Rng) {
         let p = &self.params;
         let n = scene.len();
-        let order = Order::of(scene);
-        let lanes = Ordered {
-            scene,
-            order: &order,
-        };
+        let lanes = Ordered { scene, order };
         let mut accel = [0.0f32; N_MAX + 1];
         let mut leader = [usize::MAX; N_MAX + 1];
         for i in 0..n {
