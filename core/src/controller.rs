@@ -42,7 +42,6 @@ use crate::network::NetworkF32;
 use crate::network::baked;
 use crate::network::int8::NetworkI8;
 use crate::observation::Observation;
-use crate::params::Params;
 use crate::scene::{Drivers, Scene};
 use crate::search::{
     Belief, Budget, Clock, Decision, Evaluator, Node, Planner, SearchConfig, UniformEvaluator,
@@ -303,11 +302,6 @@ impl<S, B> Controller<S, B> {
     /// The generative model (meaningful once configured).
     pub fn model(&self) -> &GenerativeModel {
         &self.model
-    }
-
-    /// The model's parameters (meaningful once configured).
-    pub fn params(&self) -> &Params {
-        self.model.params()
     }
 
     /// The configured evaluator.

@@ -5,8 +5,9 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use zerodrive_core::Case;
 use zerodrive_core::observation::Observation;
+use zerodrive_core::search::SearchConfig;
+use zerodrive_sim::hil::ecu::EcuPlanner;
 use zerodrive_sim::hil::log::{LogFrame, read_log};
 use zerodrive_sim::worst_case::constructed;
 
@@ -97,16 +98,20 @@ fn main() {
         .unwrap_or_else(|e| panic!("{}: {e}", log.display()));
 
     let mut out = String::new();
-    let case = match header.case.as_str() {
-        "exit" => "Case::Exit",
-        "continuous" => "Case::Continuous",
-        c => panic!("unknown case {c:?} in the log header"),
-    };
-    let (search, network) = match (header.agent.as_str(), header.net.as_str()) {
-        ("mcts-nn", "i8") => ("SearchConfig::MCTS_NN", "EvaluatorKind::BakedI8"),
-        ("mcts-nn", "f32") => ("SearchConfig::MCTS_NN", "EvaluatorKind::BakedF32"),
-        ("mcts", _) => ("SearchConfig::STANDARD_MCTS", "EvaluatorKind::Uniform"),
-        (a, n) => panic!("no controller for agent {a:?} with net {n:?}"),
+    // The same header → set-up mapping the host's ECU uses (one place for it).
+    let setup = EcuPlanner::setup(&header).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+    let case_value = setup.model.case();
+    let case = format!("Case::{case_value:?}");
+    let network = format!("EvaluatorKind::{:?}", setup.network);
+    let search = if setup.search == SearchConfig::MCTS_NN {
+        "SearchConfig::MCTS_NN"
+    } else if setup.search == SearchConfig::STANDARD_MCTS {
+        "SearchConfig::STANDARD_MCTS"
+    } else {
+        panic!(
+            "no firmware constant for the search configuration {:?}",
+            setup.search
+        )
     };
     let _ = writeln!(out, "pub const CASE: Case = {case};");
     let _ = writeln!(out, "pub const SEARCH: SearchConfig = {search};");
@@ -133,11 +138,6 @@ fn main() {
     out.push_str("];\n");
 
     // The constructed worst cases of the log's case: each a short drive of observations.
-    let case_value = if header.case == "exit" {
-        Case::Exit
-    } else {
-        Case::Continuous
-    };
     let worst = constructed(case_value);
     let _ = writeln!(out, "pub static WORST: [WorstCase; {}] = [", worst.len());
     for w in &worst {

@@ -167,7 +167,6 @@ impl Net {
 /// [`Net`] (run-time weights, so through [`Controller::decide_with`]).
 pub struct SearchAgent {
     controller: HostController,
-    config: SearchConfig,
     seed: u64,
     net: Net,
     iterations: u32,
@@ -193,7 +192,6 @@ impl SearchAgent {
         };
         Self {
             controller,
-            config,
             seed: 0,
             net,
             iterations,
@@ -224,7 +222,7 @@ impl SearchAgent {
             self.controller.configure(Setup {
                 model: *model,
                 network: EvaluatorKind::Uniform,
-                search: self.config,
+                search: *self.controller.planner().config(),
                 seed: self.seed,
             })?;
         }
