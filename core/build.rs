@@ -123,13 +123,22 @@ fn emit_case(out: &mut String, case: &str, file: &weights_format::WeightsFile) {
             &mut sc,
         )
         .unwrap_or_else(|e| panic!("zerodrive-core: layer {name}: {e}"));
+        // As QDense::from_dense: the input zero point folded into the bias, the shifts
+        // precomputed.
+        let z_in = acts[a_in].zero_point;
+        let folded: Vec<i32> = (0..*o)
+            .map(|c| quantize::fold_zero_point(bq[c], &wq[c * inp..(c + 1) * inp], z_in))
+            .collect();
+        let (shift, half): (Vec<u32>, Vec<i64>) =
+            r.iter().map(|&r| quantize::requant_shift(r)).unzip();
         let _ = writeln!(
             out,
-            "    {name}: QDense {{ weight: {}, bias: {}, multiplier: {}, shift: {}, weight_scale: {} }},",
+            "    {name}: QDense {{ weight: {}, bias: {}, multiplier: {}, shift: {}, half: {}, weight_scale: {} }},",
             rows(&wq, *inp),
-            ints(&bq),
+            ints(&folded),
             ints(&m),
-            ints(&r),
+            ints(&shift),
+            ints(&half),
             floats(&sc)
         );
     }

@@ -1,15 +1,21 @@
 //! The quantised network: int8 weights and activations, int32 accumulators, fixed-point
 //! requantisation ([`super::quantize`]); the two heads dequantise to f32 for softmax/sigmoid.
 //!
-//! Layout for speed, not for different numbers: the int8 weight values (−127…127) are stored
-//! widened to `i16`, and each layer's input has its zero point subtracted once into an `i16`
-//! vector (−255…255), so the inner loop is a plain i16×i16 → i32 dot product. LLVM turns that
-//! into the Cortex-M4's dual 16-bit multiply-accumulate (`smlad`, two MACs per instruction) and
-//! into `pmaddwd` on x86-64; the integers summed are exactly the former `w·(x − z)`.
+//! Layout for speed, not for different numbers (the integers are exactly those of the plain
+//! formula `round(M·(bias + Σ w·(x − z_in)))`, rounded half away from zero):
+//! - the int8 weight values (−127…127) are stored widened to `i16`, the inner loop a plain
+//!   i16×i8 → i32 dot product;
+//! - each layer's input zero point is folded into its bias once, when the layer is quantised
+//!   (`bias − z_in·Σ w`), so a layer reads its int8 input as it is; biases are bounded
+//!   ([`super::quantize::BIAS_LIMIT`]) so that the accumulator cannot overflow and needs no
+//!   saturation;
+//! - the requantisation shift and its rounding half are precomputed per channel
+//!   ([`requantize_shifted`]).
 
 use super::features::{EMPTY_SLOT, Features, SLOTS};
 use super::quantize::{
-    ActivationQuant, activation_params, quantize_activation, quantize_layer, requantize,
+    ActivationQuant, MAX_LAYER_INPUTS, activation_params, fold_zero_point, quantize_activation,
+    quantize_layer, requant_shift, requantize_shifted,
 };
 use super::weights::{DENSE1_IN, Dense, NetworkWeights, SLOT_WIDTH};
 use super::{ActivationRanges, NetworkOutput};
@@ -19,88 +25,97 @@ use crate::params::Params;
 use crate::scene::Scene;
 use crate::search::{Evaluation, Evaluator};
 
-/// One quantised dense layer.
+/// One quantised dense layer, for an input of known quantisation (its zero point is folded in).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QDense<const OUT: usize, const IN: usize> {
     /// int8 weight values (−127…127), one row per output channel, stored as `i16` (see the
     /// module docs).
     pub weight: [[i16; IN]; OUT],
-    /// int32 biases (scale `s_in·s_w[c]`).
+    /// Biases with the input zero point folded in: `round(b/(s_in·s_w[c])) − z_in·Σ_i w[c][i]`.
     pub bias: [i32; OUT],
     /// Requantisation mantissas `m0` (0 for a head).
     pub multiplier: [i32; OUT],
-    /// Requantisation right shifts `r`.
-    pub shift: [i32; OUT],
+    /// Total requantisation right shifts `s = 31 + r` (see [`requant_shift`]).
+    pub shift: [u32; OUT],
+    /// The rounding half `2^(s−1)` of each shift.
+    pub half: [i64; OUT],
     /// Per-channel weight scales `s_w[c]`.
     pub weight_scale: [f32; OUT],
 }
 
 impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
-    /// Quantises `d` for an input of scale `s_in`, requantising into `out` (None: a head).
-    pub fn from_dense(d: &Dense<OUT, IN>, s_in: f32, out: Option<ActivationQuant>) -> Self {
+    /// Quantises `d` for an input quantised as `input`, requantising into `out` (None: a head).
+    pub fn from_dense(
+        d: &Dense<OUT, IN>,
+        input: ActivationQuant,
+        out: Option<ActivationQuant>,
+    ) -> Self {
+        const {
+            assert!(
+                IN <= MAX_LAYER_INPUTS,
+                "a quantised layer has at most 128 inputs"
+            )
+        };
         let mut q = Self {
             weight: [[0; IN]; OUT],
             bias: [0; OUT],
             multiplier: [0; OUT],
             shift: [0; OUT],
+            half: [0; OUT],
             weight_scale: [0.0; OUT],
         };
         let mut w8 = [[0i8; IN]; OUT];
+        let (mut b32, mut r) = ([0i32; OUT], [0i32; OUT]);
         let flat: &[f32] = d.weight.as_flattened();
         // The shapes are the const generics of `Dense` and `Self`: they always fit.
         let _fits = quantize_layer(
             flat,
             &d.bias,
-            s_in,
+            input.scale,
             out,
             w8.as_flattened_mut(),
-            &mut q.bias,
+            &mut b32,
             &mut q.multiplier,
-            &mut q.shift,
+            &mut r,
             &mut q.weight_scale,
         );
-        for (row, row8) in q.weight.iter_mut().zip(&w8) {
-            *row = row8.map(i16::from);
+        for c in 0..OUT {
+            q.weight[c] = w8[c].map(i16::from);
+            q.bias[c] = fold_zero_point(b32[c], &w8[c], input.zero_point);
+            (q.shift[c], q.half[c]) = requant_shift(r[c]);
         }
         q
     }
 
-    /// `bias + Σ w·(x − z_in)` per output channel (saturating at the end, as before).
-    fn accumulate(&self, x: &[i8; IN], z_in: i32) -> [i32; OUT] {
-        // x − z with x, z in [−128, 127]: within ±255, exact in i16.
-        let xz: [i16; IN] = core::array::from_fn(|i| (x[i] as i32 - z_in) as i16);
-        let mut acc = self.bias;
-        for (a, row) in acc.iter_mut().zip(&self.weight) {
-            *a = a.saturating_add(dot(row, &xz));
+    /// `bias + Σ w·(x − z_in)` of channel `c`: within ±2^31 by the bias bound, no saturation.
+    #[inline]
+    fn accumulate(&self, c: usize, x: &[i8; IN]) -> i32 {
+        let mut s = self.bias[c];
+        for (&w, &xi) in self.weight[c].iter().zip(x) {
+            s += w as i32 * xi as i32;
         }
-        acc
+        s
     }
 
     /// int8 → int8 with the output's zero point; `relu` clamps at real 0 (the zero point).
-    pub fn apply(&self, x: &[i8; IN], z_in: i32, out: ActivationQuant, relu: bool) -> [i8; OUT] {
-        let acc = self.accumulate(x, z_in);
-        let lo = if relu { out.zero_point } else { -128 };
+    pub fn apply(&self, x: &[i8; IN], out: ActivationQuant, relu: bool) -> [i8; OUT] {
+        let z = out.zero_point;
+        let lo = if relu { z } else { -128 };
         core::array::from_fn(|c| {
-            let v = requantize(acc[c], self.multiplier[c], self.shift[c]) + out.zero_point;
-            v.clamp(lo, 127) as i8
+            let v = requantize_shifted(
+                self.accumulate(c, x),
+                self.multiplier[c],
+                self.shift[c],
+                self.half[c],
+            );
+            (v + z).clamp(lo, 127) as i8
         })
     }
 
     /// int8 → f32 (a head): `acc·s_in·s_w[c]`.
     pub fn apply_dequantised(&self, x: &[i8; IN], input: ActivationQuant) -> [f32; OUT] {
-        let acc = self.accumulate(x, input.zero_point);
-        core::array::from_fn(|c| acc[c] as f32 * input.scale * self.weight_scale[c])
+        core::array::from_fn(|c| self.accumulate(c, x) as f32 * input.scale * self.weight_scale[c])
     }
-}
-
-/// `Σ w·x` over i16 vectors, in i32 (at most 127·255·IN in magnitude: no overflow for IN < 66 000).
-#[inline]
-fn dot<const IN: usize>(w: &[i16; IN], x: &[i16; IN]) -> i32 {
-    let mut s = 0i32;
-    for (&wi, &xi) in w.iter().zip(x) {
-        s += wi as i32 * xi as i32;
-    }
-    s
 }
 
 /// The whole quantised network.
@@ -132,15 +147,15 @@ impl QuantizedNetwork {
         let a: [ActivationQuant; 7] =
             core::array::from_fn(|k| activation_params(ranges.ranges[k][0], ranges.ranges[k][1]));
         Self {
-            slot1: QDense::from_dense(&w.slot1, a[0].scale, Some(a[1])),
+            slot1: QDense::from_dense(&w.slot1, a[0], Some(a[1])),
             // slot2 writes straight into dense1's input tensor (pooled slots + ego features).
-            slot2: QDense::from_dense(&w.slot2, a[1].scale, Some(a[2])),
-            dense1: QDense::from_dense(&w.dense1, a[2].scale, Some(a[3])),
-            dense2: QDense::from_dense(&w.dense2, a[3].scale, Some(a[4])),
-            policy1: QDense::from_dense(&w.policy1, a[4].scale, Some(a[5])),
-            policy2: QDense::from_dense(&w.policy2, a[5].scale, None),
-            value1: QDense::from_dense(&w.value1, a[4].scale, Some(a[6])),
-            value2: QDense::from_dense(&w.value2, a[6].scale, None),
+            slot2: QDense::from_dense(&w.slot2, a[1], Some(a[2])),
+            dense1: QDense::from_dense(&w.dense1, a[2], Some(a[3])),
+            dense2: QDense::from_dense(&w.dense2, a[3], Some(a[4])),
+            policy1: QDense::from_dense(&w.policy1, a[4], Some(a[5])),
+            policy2: QDense::from_dense(&w.policy2, a[5], None),
+            value1: QDense::from_dense(&w.value1, a[4], Some(a[6])),
+            value2: QDense::from_dense(&w.value2, a[6], None),
             activations: a,
         }
     }
@@ -153,8 +168,8 @@ impl QuantizedNetwork {
         let padding = (filled < SLOTS).then_some(&EMPTY_SLOT);
         for slot in f.slots[..filled].iter().chain(padding) {
             let x = slot.map(|v| quantize_activation(v, a[0]));
-            let h1 = self.slot1.apply(&x, a[0].zero_point, a[1], true);
-            let h2 = self.slot2.apply(&h1, a[1].zero_point, a[2], true);
+            let h1 = self.slot1.apply(&x, a[1], true);
+            let h2 = self.slot2.apply(&h1, a[2], true);
             for (p, h) in pooled.iter_mut().zip(h2) {
                 *p = (*p).max(h);
             }
@@ -164,10 +179,10 @@ impl QuantizedNetwork {
         for (q, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {
             *q = quantize_activation(e, a[2]);
         }
-        let d1 = self.dense1.apply(&x, a[2].zero_point, a[3], true);
-        let d2 = self.dense2.apply(&d1, a[3].zero_point, a[4], true);
-        let p1 = self.policy1.apply(&d2, a[4].zero_point, a[5], true);
-        let v1 = self.value1.apply(&d2, a[4].zero_point, a[6], true);
+        let d1 = self.dense1.apply(&x, a[3], true);
+        let d2 = self.dense2.apply(&d1, a[4], true);
+        let p1 = self.policy1.apply(&d2, a[5], true);
+        let v1 = self.value1.apply(&d2, a[6], true);
         NetworkOutput {
             logits: self.policy2.apply_dequantised(&p1, a[5]),
             value_logit: self.value2.apply_dequantised(&v1, a[6])[0],

@@ -267,11 +267,94 @@ mod tests {
                 }
             }
         }
+        // The precomputed-shift form used by the forward pass is the same function.
+        let mut rng = Rng::from_seed(11);
+        let random = (0..2000).map(|_| {
+            let acc = ((rng.uniform() - 0.5) * 2.0e7) as i32;
+            let m0 = (1 << 30) + (rng.uniform() * (1u32 << 30) as f32) as i32;
+            let r = (rng.uniform() * 40.0) as i32 - 8;
+            (acc, m0, r)
+        });
+        let check = |acc: i32, m0: i32, r: i32| {
+            let (s, half) = super::quantize::requant_shift(r);
+            let fast = super::quantize::requantize_shifted(acc, m0, s, half);
+            let exact = reference(acc, m0, r);
+            if exact.abs() < 1 << 30 {
+                assert_eq!(fast as i64, exact, "{acc} {m0} {r}");
+            } else {
+                assert_eq!(fast.abs(), 1 << 30, "{acc} {m0} {r}: saturated");
+            }
+        };
+        random.for_each(|(a, m, r)| check(a, m, r));
+        for &a in &accs {
+            for &m in &m0s {
+                for &r in &rs {
+                    check(a, m, r);
+                }
+            }
+        }
         // Half-way cases round away from zero.
         assert_eq!(rounding_right_shift(3, 1), 2);
         assert_eq!(rounding_right_shift(-3, 1), -2);
         assert_eq!(rounding_right_shift(5, 2), 1);
         assert_eq!(rounding_right_shift(-6, 2), -2);
+    }
+
+    /// A layer with its zero point folded in computes exactly the plain formula
+    /// `clamp(requantize(sat(b + Σ w·(x − z_in))) + z_out)` of the unfolded integers.
+    #[test]
+    fn folded_layer_equals_the_plain_formula() {
+        use super::int8::QDense;
+        use super::quantize::{ActivationQuant, quantize_layer};
+        use super::weights::Dense;
+        let mut rng = Rng::from_seed(12);
+        let mut u = |k: f32| k * (2.0 * rng.uniform() - 1.0);
+        let d: Dense<8, 6> = Dense {
+            weight: core::array::from_fn(|_| core::array::from_fn(|_| u(1.0))),
+            bias: core::array::from_fn(|_| u(0.5)),
+        };
+        for (z_in, z_out) in [(-128, -128), (-37, 12), (0, 0), (127, -128)] {
+            let input = ActivationQuant {
+                scale: 0.013,
+                zero_point: z_in,
+            };
+            let out = ActivationQuant {
+                scale: 0.021,
+                zero_point: z_out,
+            };
+            let q = QDense::from_dense(&d, input, Some(out));
+            let (mut w8, mut b, mut m, mut r, mut sc) =
+                ([0i8; 48], [0i32; 8], [0i32; 8], [0i32; 8], [0f32; 8]);
+            quantize_layer(
+                d.weight.as_flattened(),
+                &d.bias,
+                input.scale,
+                Some(out),
+                &mut w8,
+                &mut b,
+                &mut m,
+                &mut r,
+                &mut sc,
+            )
+            .unwrap();
+            for _ in 0..200 {
+                let x: [i8; 6] = core::array::from_fn(|_| (u(128.0) as i32).clamp(-128, 127) as i8);
+                for relu in [false, true] {
+                    let plain: [i8; 8] = core::array::from_fn(|c| {
+                        let dot: i32 = (0..6)
+                            .map(|i| w8[c * 6 + i] as i32 * (x[i] as i32 - z_in))
+                            .sum();
+                        let v = requantize(b[c].saturating_add(dot), m[c], r[c]) + z_out;
+                        v.clamp(if relu { z_out } else { -128 }, 127) as i8
+                    });
+                    assert_eq!(
+                        q.apply(&x, out, relu),
+                        plain,
+                        "z {z_in}/{z_out} relu {relu}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -72,10 +72,18 @@ pub fn quantize_weight(w: f32, scale: f32) -> i8 {
     libm::round((w / scale) as f64).clamp(-127.0, 127.0) as i8
 }
 
-/// `round(b/(s_in·s_w))`, saturated to i32.
+/// The largest magnitude of a quantised bias, `2^31 − 2^23`: with at most [`MAX_LAYER_INPUTS`]
+/// inputs, `|Σ w·(x − z)| ≤ 127·255·128 < 2^23`, so a layer's int32 accumulator never
+/// overflows and needs no saturation (a bias this large would saturate every output anyway).
+pub const BIAS_LIMIT: i32 = i32::MAX - (1 << 23);
+
+/// The most inputs a quantised layer may have (for [`BIAS_LIMIT`]).
+pub const MAX_LAYER_INPUTS: usize = 128;
+
+/// `round(b/(s_in·s_w))`, clamped to `±`[`BIAS_LIMIT`].
 pub fn quantize_bias(b: f32, s_in: f32, s_w: f32) -> i32 {
     let v = libm::round(b as f64 / (s_in as f64 * s_w as f64));
-    v.clamp(i32::MIN as f64, i32::MAX as f64) as i32
+    v.clamp(-BIAS_LIMIT as f64, BIAS_LIMIT as f64) as i32
 }
 
 /// `M` as `(m0, r)` with `M ≈ m0·2^(−31−r)`, `m0 ∈ [2^30, 2^31)`; `M ≤ 0` or non-finite gives
@@ -115,6 +123,45 @@ pub fn requantize(acc: i32, m0: i32, r: i32) -> i32 {
     let p = acc as i64 * m0 as i64;
     let v = rounding_right_shift(p, (31 + r.clamp(-31, 31)) as u32);
     v.clamp(i32::MIN as i64, i32::MAX as i64) as i32
+}
+
+/// The input zero point folded into a bias: `bias − z_in·Σ_i w_i`, so that a layer computes
+/// `bias + Σ w·(x − z_in)` as `folded + Σ w·x` without widening its input first. Exact in i32 for
+/// a bias within [`BIAS_LIMIT`] and at most [`MAX_LAYER_INPUTS`] weights (saturated beyond,
+/// which [`quantize_bias`] and the layer shapes rule out).
+pub fn fold_zero_point(bias: i32, row: &[i8], z_in: i32) -> i32 {
+    let sum: i64 = row.iter().map(|&w| w as i64).sum();
+    (bias as i64 - z_in as i64 * sum).clamp(i32::MIN as i64, i32::MAX as i64) as i32
+}
+
+/// The total right shift `s = 31 + clamp(r, −31, 31)` of [`requantize`] and its rounding half
+/// `2^(s−1)` (0 when `s = 0`), computed once per channel instead of once per output.
+pub fn requant_shift(r: i32) -> (u32, i64) {
+    let s = (31 + r.clamp(-31, 31)) as u32;
+    (s, if s == 0 { 0 } else { 1i64 << (s - 1) })
+}
+
+/// [`requantize`] with the shift precomputed by [`requant_shift`]: `round(acc·m0 / 2^s)` half
+/// away from zero, saturated to ±2^30 (the caller clamps to int8, so adding a zero point cannot
+/// overflow).
+///
+/// Branch-free rounding: for `p ≥ 0` it is `(p + half) >> s`; for `p < 0`, `−((−p + half) >> s)`
+/// equals `⌊(p + half − 1)/2^s⌋`, and `p >> 63` is that `−1`. With `s ≥ 32` (every multiplier
+/// below 1/2, i.e. nearly every channel) the result is the high word shifted, which a 32-bit core
+/// does in two instructions instead of a 64-bit shift. Equal to [`requantize`] wherever either
+/// is within ±2^30 (a unit test checks edge cases and random values).
+#[inline]
+pub fn requantize_shifted(acc: i32, m0: i32, s: u32, half: i64) -> i32 {
+    const LIMIT: i64 = 1 << 30;
+    let p = acc as i64 * m0 as i64;
+    if s >= 32 {
+        // |p| < 2^62, so the high word shifted by s − 32 ≥ 0 is within ±2^30.
+        (((p + half + (p >> 63)) >> 32) as i32) >> (s - 32)
+    } else if s == 0 {
+        p.clamp(-LIMIT, LIMIT) as i32
+    } else {
+        ((p + half + (p >> 63)) >> s).clamp(-LIMIT, LIMIT) as i32
+    }
 }
 
 /// The slices given to [`quantize_layer`] do not fit together: `weight` is not `out × in` for
