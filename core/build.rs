@@ -129,12 +129,19 @@ fn emit_case(out: &mut String, case: &str, file: &weights_format::WeightsFile) {
         let folded: Vec<i32> = (0..*o)
             .map(|c| quantize::fold_zero_point(bq[c], &wq[c * inp..(c + 1) * inp], z_in))
             .collect();
+        let packed: Vec<u32> = wq
+            .chunks(*inp)
+            .flat_map(|row| {
+                row.chunks(2)
+                    .map(|p| quantize::pack_pair(p[0], p.get(1).copied().unwrap_or(0)))
+            })
+            .collect();
         let (shift, half): (Vec<u32>, Vec<i64>) =
             r.iter().map(|&r| quantize::requant_shift(r)).unzip();
         let _ = writeln!(
             out,
             "    {name}: QDense {{ weight: {}, bias: {}, multiplier: {}, shift: {}, half: {}, weight_scale: {} }},",
-            rows(&wq, *inp),
+            rows(&packed, inp.div_ceil(2)),
             ints(&folded),
             ints(&m),
             ints(&shift),

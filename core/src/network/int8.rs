@@ -3,8 +3,10 @@
 //!
 //! Layout for speed, not for different numbers (the integers are exactly those of the plain
 //! formula `round(M·(bias + Σ w·(x − z_in)))`, rounded half away from zero):
-//! - the int8 weight values (−127…127) are stored widened to `i16`, the inner loop a plain
-//!   i16×i8 → i32 dot product;
+//! - the int8 weight values (−127…127) are stored two to a word as signed 16-bit halves
+//!   ([`pack_pair`]), and each layer packs its input the same way once, so the inner loop
+//!   multiplies two pairs per word: on a Cortex-M4 two 16-bit multiply-accumulates per pair of
+//!   loads instead of one load per operand per multiply;
 //! - each layer's input zero point is folded into its bias once, when the layer is quantised
 //!   (`bias − z_in·Σ w`), so a layer reads its int8 input as it is; biases are bounded
 //!   ([`super::quantize::BIAS_LIMIT`]) so that the accumulator cannot overflow and needs no
@@ -14,8 +16,8 @@
 
 use super::features::{EMPTY_SLOT, Features, SLOTS};
 use super::quantize::{
-    ActivationQuant, MAX_LAYER_INPUTS, activation_params, fold_zero_point, quantize_activation,
-    quantize_layer, requant_shift, requantize_shifted,
+    ActivationQuant, MAX_LAYER_INPUTS, activation_params, fold_zero_point, pack_pair,
+    quantize_activation, quantize_layer, requant_shift, requantize_shifted,
 };
 use super::weights::{DENSE1_IN, Dense, NetworkWeights, SLOT_WIDTH};
 use super::{ActivationRanges, NetworkOutput};
@@ -26,11 +28,12 @@ use crate::scene::Scene;
 use crate::search::{Evaluation, Evaluator};
 
 /// One quantised dense layer, for an input of known quantisation (its zero point is folded in).
+/// `PAIRS` is `IN.div_ceil(2)`, the words of one packed row (checked at compile time).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct QDense<const OUT: usize, const IN: usize> {
-    /// int8 weight values (−127…127), one row per output channel, stored as `i16` (see the
-    /// module docs).
-    pub weight: [[i16; IN]; OUT],
+pub struct QDense<const OUT: usize, const IN: usize, const PAIRS: usize> {
+    /// int8 weight values (−127…127), one row per output channel, inputs `2j` and `2j + 1` in
+    /// word `j` ([`pack_pair`]; an odd row's last high half is 0).
+    pub weight: [[u32; PAIRS]; OUT],
     /// Biases with the input zero point folded in: `round(b/(s_in·s_w[c])) − z_in·Σ_i w[c][i]`.
     pub bias: [i32; OUT],
     /// Requantisation mantissas `m0` (0 for a head).
@@ -43,7 +46,7 @@ pub struct QDense<const OUT: usize, const IN: usize> {
     pub weight_scale: [f32; OUT],
 }
 
-impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
+impl<const OUT: usize, const IN: usize, const PAIRS: usize> QDense<OUT, IN, PAIRS> {
     /// Quantises `d` for an input quantised as `input`, requantising into `out` (None: a head).
     pub fn from_dense(
         d: &Dense<OUT, IN>,
@@ -54,10 +57,11 @@ impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
             assert!(
                 IN <= MAX_LAYER_INPUTS,
                 "a quantised layer has at most 128 inputs"
-            )
+            );
+            assert!(PAIRS == IN.div_ceil(2), "PAIRS must be IN.div_ceil(2)");
         };
         let mut q = Self {
-            weight: [[0; IN]; OUT],
+            weight: [[0; PAIRS]; OUT],
             bias: [0; OUT],
             multiplier: [0; OUT],
             shift: [0; OUT],
@@ -80,19 +84,22 @@ impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
             &mut q.weight_scale,
         );
         for c in 0..OUT {
-            q.weight[c] = w8[c].map(i16::from);
+            q.weight[c] = pack(&w8[c]);
             q.bias[c] = fold_zero_point(b32[c], &w8[c], input.zero_point);
             (q.shift[c], q.half[c]) = requant_shift(r[c]);
         }
         q
     }
 
-    /// `bias + Σ w·(x − z_in)` of channel `c`: within ±2^31 by the bias bound, no saturation.
+    /// `bias + Σ w·(x − z_in)` of channel `c` for a packed input: within ±2^31 by the bias
+    /// bound, no saturation.
     #[inline]
-    fn accumulate(&self, c: usize, x: &[i8; IN]) -> i32 {
+    fn accumulate(&self, c: usize, x: &[u32; PAIRS]) -> i32 {
         let mut s = self.bias[c];
-        for (&w, &xi) in self.weight[c].iter().zip(x) {
-            s += w as i32 * xi as i32;
+        for (&w, &xp) in self.weight[c].iter().zip(x) {
+            // Low halves times low halves plus high times high: `smlabb` + `smlatt`.
+            s += (w as i16 as i32) * (xp as i16 as i32);
+            s += ((w as i32) >> 16) * ((xp as i32) >> 16);
         }
         s
     }
@@ -101,9 +108,10 @@ impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
     pub fn apply(&self, x: &[i8; IN], out: ActivationQuant, relu: bool) -> [i8; OUT] {
         let z = out.zero_point;
         let lo = if relu { z } else { -128 };
+        let x = pack::<IN, PAIRS>(x);
         core::array::from_fn(|c| {
             let v = requantize_shifted(
-                self.accumulate(c, x),
+                self.accumulate(c, &x),
                 self.multiplier[c],
                 self.shift[c],
                 self.half[c],
@@ -114,29 +122,39 @@ impl<const OUT: usize, const IN: usize> QDense<OUT, IN> {
 
     /// int8 → f32 (a head): `acc·s_in·s_w[c]`.
     pub fn apply_dequantised(&self, x: &[i8; IN], input: ActivationQuant) -> [f32; OUT] {
-        core::array::from_fn(|c| self.accumulate(c, x) as f32 * input.scale * self.weight_scale[c])
+        let x = pack::<IN, PAIRS>(x);
+        core::array::from_fn(|c| self.accumulate(c, &x) as f32 * input.scale * self.weight_scale[c])
     }
+}
+
+/// `x` two to a word ([`pack_pair`]), an odd tail paired with 0.
+#[inline]
+fn pack<const IN: usize, const PAIRS: usize>(x: &[i8; IN]) -> [u32; PAIRS] {
+    core::array::from_fn(|j| {
+        let hi = x.get(2 * j + 1).copied().unwrap_or(0);
+        pack_pair(x.get(2 * j).copied().unwrap_or(0), hi)
+    })
 }
 
 /// The whole quantised network.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QuantizedNetwork {
     /// Per-slot layer 1.
-    pub slot1: QDense<SLOT_WIDTH, 4>,
+    pub slot1: QDense<SLOT_WIDTH, 4, 2>,
     /// Per-slot layer 2.
-    pub slot2: QDense<SLOT_WIDTH, SLOT_WIDTH>,
+    pub slot2: QDense<SLOT_WIDTH, SLOT_WIDTH, { SLOT_WIDTH / 2 }>,
     /// Shared dense layer 1.
-    pub dense1: QDense<64, DENSE1_IN>,
+    pub dense1: QDense<64, DENSE1_IN, { DENSE1_IN.div_ceil(2) }>,
     /// Shared dense layer 2.
-    pub dense2: QDense<64, 64>,
+    pub dense2: QDense<64, 64, 32>,
     /// Policy hidden layer.
-    pub policy1: QDense<32, 64>,
+    pub policy1: QDense<32, 64, 32>,
     /// Policy logits (dequantised).
-    pub policy2: QDense<{ Action::COUNT }, 32>,
+    pub policy2: QDense<{ Action::COUNT }, 32, 16>,
     /// Value hidden layer.
-    pub value1: QDense<32, 64>,
+    pub value1: QDense<32, 64, 32>,
     /// Value logit (dequantised).
-    pub value2: QDense<1, 32>,
+    pub value2: QDense<1, 32, 16>,
     /// Activation parameters, in [`ActivationRanges::NAMES`] order.
     pub activations: [ActivationQuant; 7],
 }

@@ -300,7 +300,8 @@ mod tests {
         assert_eq!(rounding_right_shift(-6, 2), -2);
     }
 
-    /// A layer with its zero point folded in computes exactly the plain formula
+    /// A layer with its zero point folded in and its rows packed in pairs (an odd row here)
+    /// computes exactly the plain formula
     /// `clamp(requantize(sat(b + Σ w·(x − z_in))) + z_out)` of the unfolded integers.
     #[test]
     fn folded_layer_equals_the_plain_formula() {
@@ -309,7 +310,7 @@ mod tests {
         use super::weights::Dense;
         let mut rng = Rng::from_seed(12);
         let mut u = |k: f32| k * (2.0 * rng.uniform() - 1.0);
-        let d: Dense<8, 6> = Dense {
+        let d: Dense<8, 5> = Dense {
             weight: core::array::from_fn(|_| core::array::from_fn(|_| u(1.0))),
             bias: core::array::from_fn(|_| u(0.5)),
         };
@@ -322,9 +323,9 @@ mod tests {
                 scale: 0.021,
                 zero_point: z_out,
             };
-            let q = QDense::from_dense(&d, input, Some(out));
+            let q: QDense<8, 5, 3> = QDense::from_dense(&d, input, Some(out));
             let (mut w8, mut b, mut m, mut r, mut sc) =
-                ([0i8; 48], [0i32; 8], [0i32; 8], [0i32; 8], [0f32; 8]);
+                ([0i8; 40], [0i32; 8], [0i32; 8], [0i32; 8], [0f32; 8]);
             quantize_layer(
                 d.weight.as_flattened(),
                 &d.bias,
@@ -338,11 +339,11 @@ mod tests {
             )
             .unwrap();
             for _ in 0..200 {
-                let x: [i8; 6] = core::array::from_fn(|_| (u(128.0) as i32).clamp(-128, 127) as i8);
+                let x: [i8; 5] = core::array::from_fn(|_| (u(128.0) as i32).clamp(-128, 127) as i8);
                 for relu in [false, true] {
                     let plain: [i8; 8] = core::array::from_fn(|c| {
-                        let dot: i32 = (0..6)
-                            .map(|i| w8[c * 6 + i] as i32 * (x[i] as i32 - z_in))
+                        let dot: i32 = (0..5)
+                            .map(|i| w8[c * 5 + i] as i32 * (x[i] as i32 - z_in))
                             .sum();
                         let v = requantize(b[c].saturating_add(dot), m[c], r[c]) + z_out;
                         v.clamp(if relu { z_out } else { -128 }, 127) as i8

@@ -134,6 +134,12 @@ pub fn fold_zero_point(bias: i32, row: &[i8], z_in: i32) -> i32 {
     (bias as i64 - z_in as i64 * sum).clamp(i32::MIN as i64, i32::MAX as i64) as i32
 }
 
+/// Two int8 values as the low and high signed 16-bit halves of one word — the operand layout of
+/// a dual 16-bit multiply-accumulate (`smlabb`/`smlatt`, or `smlad`, on a Cortex-M4).
+pub const fn pack_pair(lo: i8, hi: i8) -> u32 {
+    (lo as i16 as u16 as u32) | ((hi as i16 as u16 as u32) << 16)
+}
+
 /// The total right shift `s = 31 + clamp(r, −31, 31)` of [`requantize`] and its rounding half
 /// `2^(s−1)` (0 when `s = 0`), computed once per channel instead of once per output.
 pub fn requant_shift(r: i32) -> (u32, i64) {
