@@ -32,16 +32,6 @@ fn ints<T: std::fmt::Display>(xs: &[T]) -> String {
     s
 }
 
-fn rows<T: std::fmt::Display>(xs: &[T], cols: usize) -> String {
-    let mut s = String::from("[");
-    for row in xs.chunks(cols) {
-        s.push_str(&ints(row));
-        s.push(',');
-    }
-    s.push(']');
-    s
-}
-
 fn float_rows(xs: &[f32], cols: usize) -> String {
     let mut s = String::from("[");
     for row in xs.chunks(cols) {
@@ -129,19 +119,23 @@ fn emit_case(out: &mut String, case: &str, file: &weights_format::WeightsFile) {
         let folded: Vec<i32> = (0..*o)
             .map(|c| quantize::fold_zero_point(bq[c], &wq[c * inp..(c + 1) * inp], z_in))
             .collect();
-        let packed: Vec<u32> = wq
+        // Rows in pairs, as `int8::pair` (a const fn, so the static stays a constant).
+        let pairs: Vec<String> = wq
             .chunks(*inp)
-            .flat_map(|row| {
-                row.chunks(2)
-                    .map(|p| quantize::pack_pair(p[0], p.get(1).copied().unwrap_or(0)))
+            .map(|row| {
+                let ps: Vec<String> = row
+                    .chunks(2)
+                    .map(|p| format!("pair({},{})", p[0], p.get(1).copied().unwrap_or(0)))
+                    .collect();
+                format!("[{}]", ps.join(","))
             })
             .collect();
         let (shift, half): (Vec<u32>, Vec<i64>) =
             r.iter().map(|&r| quantize::requant_shift(r)).unzip();
         let _ = writeln!(
             out,
-            "    {name}: QDense {{ weight: {}, bias: {}, multiplier: {}, shift: {}, half: {}, weight_scale: {} }},",
-            rows(&packed, inp.div_ceil(2)),
+            "    {name}: QDense {{ weight: [{}], bias: {}, multiplier: {}, shift: {}, half: {}, weight_scale: {} }},",
+            pairs.join(","),
             ints(&folded),
             ints(&m),
             ints(&shift),

@@ -8,7 +8,7 @@
 #![allow(missing_docs, clippy::all)]
 
 use super::ActivationRanges;
-use super::int8::{QDense, QuantizedNetwork};
+use super::int8::{QDense, QuantizedNetwork, pair};
 use super::quantize::ActivationQuant;
 use super::weights::{Dense, NetworkWeights};
 use crate::model::Case;

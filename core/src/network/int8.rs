@@ -3,12 +3,13 @@
 //!
 //! Layout for speed, not for different numbers (the integers are exactly those of the plain
 //! formula `round(M·(bias + Σ w·(x − z_in)))`, rounded half away from zero):
-//! - the int8 weight values (−127…127) are stored two to a word as signed 16-bit halves
-//!   ([`pack_pair`]), and each layer packs its input the same way once, so the inner loop
-//!   multiplies two pairs per word: on a Cortex-M4 two 16-bit multiply-accumulates per pair of
-//!   loads instead of one load per operand per multiply;
+//! - the int8 weight values (−127…127) are stored in pairs of 16-bit values ([`Pair`]), and each
+//!   layer pairs its input the same way once: on Arm a pair is one word, so the Cortex-M4 does two
+//!   16-bit multiply-accumulates (`smlabb` + `smlatt`) per two loads; elsewhere it is `[i16; 2]`,
+//!   a plain i16 dot product that x86-64 vectorises (`pmaddwd`);
 //! - each layer's input zero point is folded into its bias once, when the layer is quantised
-//!   (`bias − z_in·Σ w`), so a layer reads its int8 input as it is; biases are bounded
+//!   (`bias − (z_in + 128)·Σ w`, see [`INPUT_OFFSET`]), so a layer reads its int8 input with a
+//!   constant offset instead of subtracting a zero point; biases are bounded
 //!   ([`super::quantize::BIAS_LIMIT`]) so that the accumulator cannot overflow and needs no
 //!   saturation;
 //! - the requantisation shift and its rounding half are precomputed per channel
@@ -16,7 +17,7 @@
 
 use super::features::{EMPTY_SLOT, Features, SLOTS};
 use super::quantize::{
-    ActivationQuant, MAX_LAYER_INPUTS, activation_params, fold_zero_point, pack_pair,
+    ActivationQuant, INPUT_OFFSET, MAX_LAYER_INPUTS, activation_params, fold_zero_point,
     quantize_activation, quantize_layer, requant_shift, requantize_shifted,
 };
 use super::weights::{DENSE1_IN, Dense, NetworkWeights, SLOT_WIDTH};
@@ -32,8 +33,8 @@ use crate::search::{Evaluation, Evaluator};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QDense<const OUT: usize, const IN: usize, const PAIRS: usize> {
     /// int8 weight values (−127…127), one row per output channel, inputs `2j` and `2j + 1` in
-    /// word `j` ([`pack_pair`]; an odd row's last high half is 0).
-    pub weight: [[u32; PAIRS]; OUT],
+    /// pair `j` ([`pair`]; an odd row's last high half is 0).
+    pub weight: [[Pair; PAIRS]; OUT],
     /// Biases with the input zero point folded in: `round(b/(s_in·s_w[c])) − z_in·Σ_i w[c][i]`.
     pub bias: [i32; OUT],
     /// Requantisation mantissas `m0` (0 for a head).
@@ -61,7 +62,7 @@ impl<const OUT: usize, const IN: usize, const PAIRS: usize> QDense<OUT, IN, PAIR
             assert!(PAIRS == IN.div_ceil(2), "PAIRS must be IN.div_ceil(2)");
         };
         let mut q = Self {
-            weight: [[0; PAIRS]; OUT],
+            weight: [[pair(0, 0); PAIRS]; OUT],
             bias: [0; OUT],
             multiplier: [0; OUT],
             shift: [0; OUT],
@@ -84,56 +85,104 @@ impl<const OUT: usize, const IN: usize, const PAIRS: usize> QDense<OUT, IN, PAIR
             &mut q.weight_scale,
         );
         for c in 0..OUT {
-            q.weight[c] = pack(&w8[c]);
+            q.weight[c] = pair_weights(&w8[c]);
             q.bias[c] = fold_zero_point(b32[c], &w8[c], input.zero_point);
             (q.shift[c], q.half[c]) = requant_shift(r[c]);
         }
         q
     }
 
-    /// `bias + Σ w·(x − z_in)` of channel `c` for a packed input: within ±2^31 by the bias
-    /// bound, no saturation.
+    /// `bias + Σ w·(x − z_in)` per output channel, for a paired input: within ±2^31 by the
+    /// bias bound, no saturation. All channels first, then the requantisation: kept apart,
+    /// LLVM vectorises the dot products on x86-64.
     #[inline]
-    fn accumulate(&self, c: usize, x: &[u32; PAIRS]) -> i32 {
-        let mut s = self.bias[c];
-        for (&w, &xp) in self.weight[c].iter().zip(x) {
-            // Low halves times low halves plus high times high: `smlabb` + `smlatt`.
-            s += (w as i16 as i32) * (xp as i16 as i32);
-            s += ((w as i32) >> 16) * ((xp as i32) >> 16);
+    fn accumulate(&self, x: &[Pair; PAIRS]) -> [i32; OUT] {
+        let mut acc = self.bias;
+        for (a, row) in acc.iter_mut().zip(&self.weight) {
+            *a += dot(row, x);
         }
-        s
+        acc
     }
 
     /// int8 → int8 with the output's zero point; `relu` clamps at real 0 (the zero point).
     pub fn apply(&self, x: &[i8; IN], out: ActivationQuant, relu: bool) -> [i8; OUT] {
         let z = out.zero_point;
         let lo = if relu { z } else { -128 };
-        let x = pack::<IN, PAIRS>(x);
-        core::array::from_fn(|c| {
-            let v = requantize_shifted(
-                self.accumulate(c, &x),
-                self.multiplier[c],
-                self.shift[c],
-                self.half[c],
-            );
-            (v + z).clamp(lo, 127) as i8
-        })
+        let x = pair_input::<IN, PAIRS>(x);
+        let acc = self.accumulate(&x);
+        let mut y = [0i8; OUT];
+        for (c, y) in y.iter_mut().enumerate() {
+            let v = requantize_shifted(acc[c], self.multiplier[c], self.shift[c], self.half[c]);
+            *y = (v + z).clamp(lo, 127) as i8;
+        }
+        y
     }
 
     /// int8 → f32 (a head): `acc·s_in·s_w[c]`.
     pub fn apply_dequantised(&self, x: &[i8; IN], input: ActivationQuant) -> [f32; OUT] {
-        let x = pack::<IN, PAIRS>(x);
-        core::array::from_fn(|c| self.accumulate(c, &x) as f32 * input.scale * self.weight_scale[c])
+        let x = pair_input::<IN, PAIRS>(x);
+        let acc = self.accumulate(&x);
+        core::array::from_fn(|c| acc[c] as f32 * input.scale * self.weight_scale[c])
     }
 }
 
-/// `x` two to a word ([`pack_pair`]), an odd tail paired with 0.
+/// Two int8 values as one operand of the dot product: on Arm a word whose signed 16-bit halves
+/// are the two values (low = first), read with one load by the dual 16-bit multiply-accumulates.
+#[cfg(target_arch = "arm")]
+pub type Pair = u32;
+/// Two int8 values as one operand of the dot product: elsewhere two `i16`s, so that a row is a
+/// plain `i16` vector that x86-64 multiplies many lanes at a time.
+#[cfg(not(target_arch = "arm"))]
+pub type Pair = [i16; 2];
+
+/// The [`Pair`] of `lo` (the even input) and `hi` (the odd one).
+pub const fn pair(lo: i16, hi: i16) -> Pair {
+    #[cfg(target_arch = "arm")]
+    {
+        (lo as u16 as u32) | ((hi as u16 as u32) << 16)
+    }
+    #[cfg(not(target_arch = "arm"))]
+    {
+        [lo, hi]
+    }
+}
+
+/// `Σ w·x` over paired vectors (at most 127·128·2·PAIRS in magnitude: exact in i32).
 #[inline]
-fn pack<const IN: usize, const PAIRS: usize>(x: &[i8; IN]) -> [u32; PAIRS] {
-    core::array::from_fn(|j| {
-        let hi = x.get(2 * j + 1).copied().unwrap_or(0);
-        pack_pair(x.get(2 * j).copied().unwrap_or(0), hi)
-    })
+fn dot<const PAIRS: usize>(w: &[Pair; PAIRS], x: &[Pair; PAIRS]) -> i32 {
+    let mut s = 0i32;
+    #[cfg(target_arch = "arm")]
+    for (&w, &x) in w.iter().zip(x) {
+        // Low halves times low halves plus high times high: `smlabb` + `smlatt`.
+        s += (w as i16 as i32) * (x as i16 as i32);
+        s += ((w as i32) >> 16) * ((x as i32) >> 16);
+    }
+    #[cfg(not(target_arch = "arm"))]
+    for (&w, &x) in w.as_flattened().iter().zip(x.as_flattened()) {
+        s += w as i32 * x as i32;
+    }
+    s
+}
+
+/// A weight row in pairs ([`pair`]), an odd tail paired with 0.
+fn pair_weights<const IN: usize, const PAIRS: usize>(row: &[i8; IN]) -> [Pair; PAIRS] {
+    let mut p = [pair(0, 0); PAIRS];
+    for (p, two) in p.iter_mut().zip(row.chunks(2)) {
+        *p = pair(two[0] as i16, two.get(1).map_or(0, |&w| w as i16));
+    }
+    p
+}
+
+/// A layer input in pairs, each value offset by [`INPUT_OFFSET`] (its weight is 0 in an odd
+/// tail, whose value does not matter).
+#[inline]
+fn pair_input<const IN: usize, const PAIRS: usize>(x: &[i8; IN]) -> [Pair; PAIRS] {
+    let at = |v: i8| (v as i32 + INPUT_OFFSET) as i16;
+    let mut p = [pair(0, 0); PAIRS];
+    for (p, two) in p.iter_mut().zip(x.chunks(2)) {
+        *p = pair(at(two[0]), two.get(1).map_or(0, |&v| at(v)));
+    }
+    p
 }
 
 /// The whole quantised network.
