@@ -16,7 +16,7 @@ use crate::action::{Action, ActionMask};
 use crate::error::Error;
 use crate::rng::Rng;
 
-use super::tree::{SearchState, Tree};
+use super::tree::{NodeState, Tree};
 use super::{Evaluation, Evaluator, Problem};
 
 /// Largest magnitude a leaf value may have. Far beyond any return of the model (at most
@@ -204,11 +204,14 @@ pub struct WorkCounts {
     pub max_depth: u32,
 }
 
-impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree<St, S> {
-    /// Evaluates a new node: legal actions, masked prior, `V(s)` (0 if terminal), `Q(s,·) = V`.
+impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree<St, S> {
+    /// Evaluates a new node `i` whose state is `state` (as it was reached, before the node
+    /// stored it): legal actions, masked prior, `V(s)` (0 if terminal), `Q(s,·) = V`.
+    #[allow(clippy::too_many_arguments)]
     fn evaluate_node<P, E>(
         &mut self,
         i: u16,
+        state: &St::State,
         problem: &P,
         evaluator: &mut E,
         config: &SearchConfig,
@@ -216,8 +219,8 @@ impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tr
         work: &mut WorkCounts,
     ) -> f32
     where
-        P: Problem<State = St>,
-        E: Evaluator<St>,
+        P: Problem<State = St::State>,
+        E: Evaluator<St::State>,
     {
         let Some(node) = self.get(i as usize) else {
             return 0.0;
@@ -225,21 +228,20 @@ impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tr
         if node.terminal {
             return 0.0;
         }
-        let legal = problem.legal_actions(&node.state);
-        let Evaluation { prior, value } = evaluator.evaluate(&node.state, legal);
+        let legal = problem.legal_actions(state);
+        let Evaluation { prior, value } = evaluator.evaluate(state, legal);
         work.evaluations += 1;
         let value = match config.leaf_value {
             LeafValue::Evaluator => value,
             LeafValue::Rollout { steps } => {
                 work.rollout_steps += steps;
-                rollout(problem, &node.state, steps, rng)
+                rollout(problem, state, steps, rng)
             }
         };
         let value = sanitize_value(value);
         if let Some(node) = self.get_mut(i as usize) {
             node.legal = legal;
             node.prior = mask_prior(&prior, legal);
-            node.value = value;
             node.q = [value; Action::COUNT];
         }
         value
@@ -249,7 +251,7 @@ impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tr
     /// in training mode.
     pub(crate) fn start<P, E>(
         &mut self,
-        state: &St,
+        state: &St::State,
         problem: &P,
         evaluator: &mut E,
         config: &SearchConfig,
@@ -257,12 +259,12 @@ impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tr
         work: &mut WorkCounts,
     ) -> Result<(), Error>
     where
-        P: Problem<State = St>,
-        E: Evaluator<St>,
+        P: Problem<State = St::State>,
+        E: Evaluator<St::State>,
     {
         self.clear();
         let root = self.push(state, 0.0, false).ok_or(Error::ZeroCapacity)?;
-        self.evaluate_node(root, problem, evaluator, config, rng, work);
+        self.evaluate_node(root, state, problem, evaluator, config, rng, work);
         if config.training {
             if let Some(node) = self.get_mut(0) {
                 let mut eta = [0.0f32; Action::COUNT];
@@ -316,8 +318,8 @@ impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tr
         work: &mut WorkCounts,
     ) -> bool
     where
-        P: Problem<State = St>,
-        E: Evaluator<St>,
+        P: Problem<State = St::State>,
+        E: Evaluator<St::State>,
     {
         let gamma = problem.gamma();
         let q_max = 1.0 / (1.0 - gamma).max(1e-6);
@@ -330,7 +332,7 @@ impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tr
             let Some(node) = self.get(current as usize) else {
                 break 0.0;
             };
-            let (reward, terminal, value) = (node.reward, node.terminal, node.value);
+            let (reward, terminal, value) = (node.reward, node.terminal, node.value());
             let stop = terminal || len == MAX_DEPTH;
             let action = if stop {
                 None
@@ -345,21 +347,22 @@ impl<St: SearchState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tr
             let Some(node) = self.get(current as usize) else {
                 break 0.0;
             };
-            let (n_sa, count) = (node.visits[a.index()], node.child_count(a));
+            let n_sa = node.visits[a.index()];
+            let count = self.child_count(current, a);
             let widen = count as f32
                 <= config.progressive_widening_k
                     * libm::powf(n_sa as f32, config.progressive_widening_alpha);
             path[len] = (current, a);
             len += 1;
             if widen && !self.is_full() {
-                let mut state = node.state.clone();
+                let mut state = node.state.load();
                 let (r, term) = problem.step(&mut state, a, rng);
                 work.tree_steps += 1;
                 let Some(child) = self.push(&state, r, term) else {
                     break 0.0;
                 };
                 self.link(current, a, child);
-                let v = self.evaluate_node(child, problem, evaluator, config, rng, work);
+                let v = self.evaluate_node(child, &state, problem, evaluator, config, rng, work);
                 grew = true;
                 break r + gamma * v;
             }

@@ -441,7 +441,7 @@ where
     Ok(Decision {
         action,
         policy,
-        visits: root.visits,
+        visits: root.visits.map(u32::from),
         root_value,
         iterations,
         nodes_used: tree.len(),
