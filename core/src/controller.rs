@@ -44,7 +44,8 @@ use crate::network::int8::NetworkI8;
 use crate::observation::Observation;
 use crate::scene::{Drivers, Scene};
 use crate::search::{
-    Belief, Budget, Clock, Decision, Evaluator, Node, Planner, SearchConfig, UniformEvaluator,
+    Belief, Budget, Clock, CompactScene, Decision, Evaluator, Node, NodeState, Planner,
+    SearchConfig, UniformEvaluator,
 };
 
 /// Which evaluator guides the search.
@@ -128,9 +129,12 @@ pub enum Start<'a> {
 ///     assert_eq!(d.iterations, 100);
 /// }
 /// ```
+///
+/// `St` is what a tree node keeps of its scene: the [`Scene`] (exact, the default) or a
+/// [`CompactScene`] ([`CompactPaperController`]).
 #[derive(Clone, Debug)]
-pub struct Controller<S, B> {
-    planner: Planner<S, B>,
+pub struct Controller<S, B, St = Scene> {
+    planner: Planner<S, B, St>,
     model: GenerativeModel,
     network: EvaluatorKind,
     configured: bool,
@@ -140,7 +144,15 @@ pub struct Controller<S, B> {
 /// particles for each of N_max = 20 tracks.
 pub type PaperController = Controller<[Node<Scene>; 2001], ParticleFilter<500>>;
 
-impl<const N: usize, const M: usize> Controller<[Node<Scene>; N], ParticleFilter<M>> {
+/// The paper's preset with [`CompactScene`] nodes: the same capacities in less than 512 KiB, for
+/// microcontrollers with that much SRAM. Lossy (see [`crate::search::compact`]): its decisions
+/// are not bit-identical to [`PaperController`]'s, and its evaluations are measured separately.
+pub type CompactPaperController =
+    Controller<[Node<CompactScene>; 2001], ParticleFilter<500>, CompactScene>;
+
+impl<St: NodeState<State = Scene>, const N: usize, const M: usize>
+    Controller<[Node<St>; N], ParticleFilter<M>, St>
+{
     /// An unconfigured controller with room for `N` nodes and `M` particles per track;
     /// `const` and all zero bytes, so a `static` one sits in `.bss`. Call
     /// [`Controller::configure`] before anything else.
@@ -162,13 +174,17 @@ impl<const N: usize, const M: usize> Controller<[Node<Scene>; N], ParticleFilter
     }
 }
 
-impl<const N: usize, const M: usize> Default for Controller<[Node<Scene>; N], ParticleFilter<M>> {
+impl<St: NodeState<State = Scene>, const N: usize, const M: usize> Default
+    for Controller<[Node<St>; N], ParticleFilter<M>, St>
+{
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B: Belief> Controller<S, B> {
+impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: Belief>
+    Controller<S, B, St>
+{
     /// An unconfigured controller over caller-provided tree storage and belief (on the host: a
     /// boxed slice of nodes and a boxed filter, so nothing megabyte-sized lands on a stack).
     pub fn with_storage(storage: S, belief: B) -> Result<Self, Error> {
@@ -293,7 +309,7 @@ impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B: Belief> Controller<S, B>
     }
 }
 
-impl<S, B> Controller<S, B> {
+impl<S, B, St> Controller<S, B, St> {
     /// Whether [`Controller::configure`] has been called.
     pub fn is_configured(&self) -> bool {
         self.configured
@@ -315,7 +331,7 @@ impl<S, B> Controller<S, B> {
     }
 
     /// The planner underneath (tree of the last search, search parameters).
-    pub fn planner(&self) -> &Planner<S, B> {
+    pub fn planner(&self) -> &Planner<S, B, St> {
         &self.planner
     }
 }
@@ -404,5 +420,34 @@ mod tests {
             let d = c.decide(Budget::iterations(30), &NoClock).unwrap();
             assert_eq!(d.iterations, 30);
         }
+    }
+
+    /// M8's RAM target: the paper's capacities with compact nodes fit in 512 KiB, and the
+    /// compact node is 156 bytes on every target (the exact one 344 on x86-64, 336 on the M4).
+    #[test]
+    fn compact_paper_controller_fits_in_512_kib() {
+        assert_eq!(core::mem::size_of::<Node<CompactScene>>(), 156);
+        let size = core::mem::size_of::<CompactPaperController>();
+        assert!(size <= 512 * 1024, "{size} B");
+    }
+
+    /// A compact controller runs the same loop; its decisions are close to, not equal to, the
+    /// exact one's (measured on evaluations, not asserted here), but reproducible.
+    #[test]
+    fn compact_controller_decides_reproducibly() {
+        type SmallCompact = Controller<[Node<CompactScene>; 64], ParticleFilter<20>, CompactScene>;
+        let run = || {
+            let mut c = SmallCompact::new();
+            c.configure(Setup::deployed(Case::Exit, 4)).unwrap();
+            let mut out = [0u32; 3];
+            for (step, o) in out.iter_mut().enumerate() {
+                c.observe(&obs(step as u32)).unwrap();
+                let d = c.decide(Budget::iterations(40), &NoClock).unwrap();
+                assert_eq!(d.iterations, 40);
+                *o = d.root_value.to_bits();
+            }
+            out
+        };
+        assert_eq!(run(), run());
     }
 }

@@ -55,6 +55,7 @@ pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String, String> {
         belief: BeliefMode::Pf,
         net: NetKind::I8,
         weights: None,
+        nodes: Default::default(),
     };
     let agents = [
         (

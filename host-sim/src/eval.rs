@@ -45,6 +45,10 @@ pub struct Summary {
     /// Search agents: what the search starts from (`true-state`, `omniscient`, `pf`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub belief: Option<String>,
+    /// Search agents with compact tree nodes (`--nodes compact`): `"compact"`; absent for the
+    /// exact nodes of the paper preset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nodes: Option<String>,
     /// Mean over episodes of the episode's mean ego speed (m/s).
     pub mean_speed: f64,
     /// Standard error of `mean_speed` over episodes.
@@ -123,6 +127,7 @@ pub fn summarise(
         seed,
         iterations: None,
         belief: None,
+        nodes: None,
         mean_speed,
         mean_speed_stderr,
         reward_per_step,

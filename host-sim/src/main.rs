@@ -5,7 +5,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use zerodrive_core::{Case, GenerativeModel};
-use zerodrive_sim::agents::{AgentKind, AgentOptions, BeliefMode, DEFAULT_ITERATIONS, NetKind};
+use zerodrive_sim::agents::{
+    AgentKind, AgentOptions, BeliefMode, DEFAULT_ITERATIONS, NetKind, NodeKind,
+};
 use zerodrive_sim::belief_run::{PARAMETER_NAMES, error_svg, run_belief_episode};
 use zerodrive_sim::episode::{initial_state, run_from};
 use zerodrive_sim::eval::evaluate;
@@ -62,6 +64,9 @@ enum Command {
         /// Iterations per decision.
         #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
         iterations: u32,
+        /// What the planner's tree nodes keep of a scene (recorded in the log's header).
+        #[arg(long, value_enum, default_value_t = NodeKind::Exact)]
+        nodes: NodeKind,
         /// Output file.
         #[arg(long)]
         out: PathBuf,
@@ -274,6 +279,10 @@ enum Command {
         /// Weights file for mcts-nn instead of the weights baked into the core.
         #[arg(long)]
         weights: Option<PathBuf>,
+        /// What the search tree's nodes keep of a scene (mcts, mcts-nn): the scene itself, or
+        /// the compact 156-byte node of the 512 KiB controller [default: exact].
+        #[arg(long, value_enum)]
+        nodes: Option<NodeKind>,
         /// Print one JSON object on stdout instead of a table.
         #[arg(long)]
         json: bool,
@@ -585,6 +594,7 @@ fn run(cli: Cli) -> Result<(), String> {
             episodes,
             seed,
             iterations,
+            nodes,
             out,
         } => {
             if !agent.is_search() {
@@ -602,6 +612,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 episodes,
                 source_commit: zerodrive_sim::weights_io::source_commit(),
                 frames: None, // counted by `record`
+                nodes: nodes.name().into(),
             };
             let n = zerodrive_sim::hil::record(&header, &out)?;
             eprintln!("wrote {} ({n} frames)", out.display());
@@ -778,6 +789,7 @@ fn run(cli: Cli) -> Result<(), String> {
             belief,
             net,
             weights,
+            nodes,
             json,
         } => {
             if episodes == 0 {
@@ -790,6 +802,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     ("--belief", belief.is_some(), AgentKind::is_search),
                     ("--net", net.is_some(), |a| a == AgentKind::MctsNn),
                     ("--weights", weights.is_some(), |a| a == AgentKind::MctsNn),
+                    ("--nodes", nodes.is_some(), AgentKind::is_search),
                 ],
             )?;
             let (iterations, belief) = (
@@ -802,6 +815,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 belief,
                 net: net.unwrap_or_default(),
                 weights,
+                nodes: nodes.unwrap_or_default(),
             };
             // Fail on a bad weights file once, before the parallel run.
             agent.build_opts(&opts, model.case())?;
@@ -815,6 +829,9 @@ fn run(cli: Cli) -> Result<(), String> {
             if agent.is_search() {
                 summary.iterations = Some(iterations);
                 summary.belief = Some(belief.name().to_string());
+                if opts.nodes != NodeKind::Exact {
+                    summary.nodes = Some(opts.nodes.name().to_string());
+                }
             }
             if json {
                 println!(

@@ -23,6 +23,7 @@ fn header(episodes: u64) -> LogHeader {
         episodes,
         source_commit: "test".into(),
         frames: None,
+        nodes: "exact".into(),
     }
 }
 
@@ -84,6 +85,41 @@ fn recorded_drive_replays_bit_exactly_in_process_and_via_the_ecu() {
     let r = replay(&tampered, Via::Inproc, &exe()).unwrap();
     assert_eq!((r.mismatches, r.first_mismatches.clone()), (1, vec![6]));
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A log of the compact-node controller (the 512 KiB one) names its node kind, replays bit
+/// exactly with it, and differs from the exact controller's drive (the encoding is lossy).
+#[test]
+fn compact_node_logs_replay_with_compact_nodes() {
+    let dir = scratch("compact");
+    let path = dir.join("compact.zdlog");
+    let h = LogHeader {
+        nodes: "compact".into(),
+        ..header(1)
+    };
+    let frames = record(&h, &path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let (read, logged) = read_log(&mut Cursor::new(&bytes)).unwrap();
+    assert_eq!(read.nodes, "compact");
+    for via in [Via::Inproc, Via::Ecu] {
+        let r = replay(&path, via, &exe()).unwrap();
+        assert_eq!((r.frames, r.mismatches), (frames, 0), "{via:?}");
+    }
+    let exact = dir.join("exact.zdlog");
+    record(&header(1), &exact).unwrap();
+    let (_, exact_frames) = read_log(&mut Cursor::new(&std::fs::read(&exact).unwrap())).unwrap();
+    let values = |fs: &[zerodrive_sim::hil::log::LogFrame]| -> Vec<u32> {
+        fs.iter()
+            .filter_map(|f| f.decision.as_ref().ok().map(|d| d.root_value.to_bits()))
+            .collect()
+    };
+    assert_ne!(values(&logged), values(&exact_frames));
+    let bad = LogHeader {
+        nodes: "tiny".into(),
+        ..header(1)
+    };
+    let e = record(&bad, &dir.join("bad.zdlog")).unwrap_err();
+    assert!(e.contains("node kind"), "{e}");
 }
 
 #[test]

@@ -11,6 +11,7 @@
 //! - [`planner`]: the [`planner::Planner`] (tree + belief) inside the deployed controller, with
 //!   its budget, clock and decision.
 
+pub mod compact;
 pub mod mcts;
 pub mod planner;
 pub mod tree;
@@ -73,9 +74,10 @@ impl<St> Evaluator<St> for UniformEvaluator {
     }
 }
 
+pub use compact::CompactScene;
 pub use mcts::{LeafValue, SearchConfig, Selection};
 pub use planner::{
     Belief, Budget, Clock, Decision, HighwayProblem, NoBelief, NoClock, PaperPlanner, Planner,
     StopReason,
 };
-pub use tree::{Node, SearchState, Tree};
+pub use tree::{Node, NodeState, SearchState, Tree};

@@ -19,7 +19,7 @@ use crate::rng::Rng;
 use crate::scene::{Drivers, Scene};
 
 use super::mcts::{SearchConfig, WorkCounts};
-use super::tree::{Node, SearchState, Tree};
+use super::tree::{Node, NodeState, SearchState, Tree};
 use super::{Evaluator, Problem};
 
 /// The random stream of the search within a planner's seed.
@@ -194,10 +194,13 @@ impl<const M: usize> Belief for ParticleFilter<M> {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct NoBelief;
 
-/// The planner: a search tree, the search parameters, the random stream and a belief.
+/// The planner: a search tree, the search parameters, the random stream and a belief. `St` is
+/// what a tree node keeps of its scene: the [`Scene`] itself (exact, the default), or a
+/// [`CompactScene`](super::CompactScene) (lossy, a third of the size); `S` is the node storage
+/// (`[Node<St>; N]`, or a boxed slice on the host).
 #[derive(Clone, Debug)]
-pub struct Planner<S, B = NoBelief> {
-    tree: Tree<Scene, S>,
+pub struct Planner<S, B = NoBelief, St = Scene> {
+    tree: Tree<St, S>,
     config: SearchConfig,
     rng: Option<Rng>,
     seed: u64,
@@ -208,7 +211,7 @@ pub struct Planner<S, B = NoBelief> {
 /// the particle filter with `M = 500` particles per track.
 pub type PaperPlanner = Planner<[Node<Scene>; 2001], ParticleFilter<500>>;
 
-impl<const N: usize> Planner<[Node<Scene>; N]> {
+impl<St: NodeState<State = Scene>, const N: usize> Planner<[Node<St>; N], NoBelief, St> {
     /// A planner with room for `N` nodes and no belief; `const`, so it can live in a `static`.
     /// Seed 0 until [`Planner::reseed`].
     pub const fn new(config: SearchConfig) -> Self {
@@ -222,7 +225,9 @@ impl<const N: usize> Planner<[Node<Scene>; N]> {
     }
 }
 
-impl<const N: usize, const M: usize> Planner<[Node<Scene>; N], ParticleFilter<M>> {
+impl<St: NodeState<State = Scene>, const N: usize, const M: usize>
+    Planner<[Node<St>; N], ParticleFilter<M>, St>
+{
     /// A planner with room for `N` nodes and a particle filter of `M` particles per track;
     /// `const`, so it can live in a `static`. Seed 0 until [`Planner::reseed_all`].
     pub const fn with_particle_filter(config: SearchConfig) -> Self {
@@ -236,7 +241,9 @@ impl<const N: usize, const M: usize> Planner<[Node<Scene>; N], ParticleFilter<M>
     }
 }
 
-impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>> Planner<S> {
+impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>>
+    Planner<S, NoBelief, St>
+{
     /// A planner over caller-provided node storage, without a belief.
     pub fn with_storage(storage: S, config: SearchConfig, seed: u64) -> Result<Self, Error> {
         config.validate()?;
@@ -255,9 +262,9 @@ impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>> Planner<S> {
     }
 }
 
-impl<S, B> Planner<S, B> {
+impl<S, B, St> Planner<S, B, St> {
     /// The same planner keeping `belief` (reseeded with the planner's seed).
-    pub fn with_belief<B2: Belief>(self, mut belief: B2) -> Planner<S, B2> {
+    pub fn with_belief<B2: Belief>(self, mut belief: B2) -> Planner<S, B2, St> {
         belief.reseed(self.seed);
         Planner {
             tree: self.tree,
@@ -274,7 +281,9 @@ impl<S, B> Planner<S, B> {
     }
 }
 
-impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B: Belief> Planner<S, B> {
+impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: Belief>
+    Planner<S, B, St>
+{
     /// Updates the belief with one observation (SPEC §4). A refused observation leaves the
     /// belief as it was.
     pub fn observe(&mut self, obs: &Observation, model: &GenerativeModel) -> Result<(), Error> {
@@ -307,7 +316,7 @@ impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B: Belief> Planner<S, B> {
     }
 }
 
-impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B> Planner<S, B> {
+impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B> Planner<S, B, St> {
     /// Restarts the search's random stream from `seed`: the same seed and inputs give the same
     /// decisions. (The belief keeps its own stream; see [`Planner::reseed_all`].)
     pub fn reseed(&mut self, seed: u64) {
@@ -331,7 +340,7 @@ impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B> Planner<S, B> {
     }
 
     /// The tree of the last search (for inspection and tests).
-    pub fn tree(&self) -> &Tree<Scene, S> {
+    pub fn tree(&self) -> &Tree<St, S> {
         &self.tree
     }
 
@@ -381,7 +390,7 @@ impl<S: AsRef<[Node<Scene>]> + AsMut<[Node<Scene>]>, B> Planner<S, B> {
 #[allow(clippy::too_many_arguments)]
 pub fn run_search<St, S, P, E, C>(
     tree: &mut Tree<St, S>,
-    root: &St,
+    root: &St::State,
     problem: &P,
     evaluator: &mut E,
     config: &SearchConfig,
@@ -390,10 +399,10 @@ pub fn run_search<St, S, P, E, C>(
     clock: &C,
 ) -> Result<Decision, Error>
 where
-    St: SearchState,
+    St: NodeState,
     S: AsRef<[Node<St>]> + AsMut<[Node<St>]>,
-    P: Problem<State = St>,
-    E: Evaluator<St>,
+    P: Problem<State = St::State>,
+    E: Evaluator<St::State>,
     C: Clock + ?Sized,
 {
     if budget.max_iterations() == 0 {

@@ -8,9 +8,10 @@ mod rule_based;
 mod search;
 
 pub use rule_based::RuleBased;
+pub(crate) use search::with_unit;
 pub use search::{
-    BeliefMode, BoxedFilter, HostController, Net, NetEvaluator, RootRecord, SearchAgent,
-    fallback_action, host_controller,
+    BeliefMode, BoxedFilter, HostCompactController, HostController, Net, NetEvaluator, NodeKind,
+    RootRecord, SearchAgent, Unit, fallback_action, host_controller, host_controller_with,
 };
 use zerodrive_core::Case;
 use zerodrive_core::network::baked;
@@ -116,12 +117,10 @@ impl AgentKind {
             AgentKind::ExitIdm => Box::new(RuleBased::new(LaneChangeRule::ExitRight)),
             AgentKind::Mcts => {
                 let net = Net::Uniform(UniformEvaluator { value: 0.0 });
-                Box::new(SearchAgent::new(
-                    SearchConfig::STANDARD_MCTS,
-                    iterations,
-                    belief,
-                    net,
-                ))
+                Box::new(
+                    SearchAgent::new(SearchConfig::STANDARD_MCTS, iterations, belief, net)
+                        .with_nodes(opts.nodes),
+                )
             }
             AgentKind::MctsNn => {
                 let (w, calib) = match &opts.weights {
@@ -135,12 +134,10 @@ impl AgentKind {
                     }
                     NetKind::I8 => Net::I8(Box::new(QuantizedNetwork::from_f32(&w, &calib))),
                 };
-                Box::new(SearchAgent::new(
-                    SearchConfig::MCTS_NN,
-                    iterations,
-                    belief,
-                    net,
-                ))
+                Box::new(
+                    SearchAgent::new(SearchConfig::MCTS_NN, iterations, belief, net)
+                        .with_nodes(opts.nodes),
+                )
             }
         })
     }
@@ -167,6 +164,8 @@ pub struct AgentOptions {
     pub net: NetKind,
     /// A weights file to use instead of the baked weights (MCTS/NN).
     pub weights: Option<std::path::PathBuf>,
+    /// What the search tree's nodes keep of a scene.
+    pub nodes: NodeKind,
 }
 
 impl Default for AgentOptions {
@@ -176,6 +175,7 @@ impl Default for AgentOptions {
             belief: BeliefMode::TrueState,
             net: NetKind::I8,
             weights: None,
+            nodes: NodeKind::Exact,
         }
     }
 }

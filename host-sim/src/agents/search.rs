@@ -27,7 +27,8 @@ use zerodrive_core::rng::splitmix64;
 use zerodrive_core::scene::{Drivers, Scene};
 use zerodrive_core::search::Evaluation;
 use zerodrive_core::search::{
-    Belief, Budget, Evaluator, NoClock, Node, SearchConfig, UniformEvaluator,
+    Belief, Budget, CompactScene, Evaluator, NoClock, Node, NodeState, SearchConfig,
+    UniformEvaluator,
 };
 use zerodrive_core::{ActionMask, Case, Error, GenerativeModel, Params};
 
@@ -80,8 +81,40 @@ impl Belief for BoxedFilter {
 /// nodes (each iteration adds at most one) and the paper's filter on the heap.
 pub type HostController = Controller<Box<[Node<Scene>]>, BoxedFilter>;
 
+/// [`HostController`] with [`CompactScene`] nodes (`--nodes compact`), the host twin of the
+/// core's `CompactPaperController`.
+pub type HostCompactController = Controller<Box<[Node<CompactScene>]>, BoxedFilter, CompactScene>;
+
+/// What the search tree's nodes keep of a scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+pub enum NodeKind {
+    /// The scene itself: the paper preset's 336-byte nodes.
+    #[default]
+    Exact,
+    /// [`CompactScene`]: 156-byte nodes, lossy (positions to 5 cm, speeds to 0.04 m/s).
+    Compact,
+}
+
+impl NodeKind {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            NodeKind::Exact => "exact",
+            NodeKind::Compact => "compact",
+        }
+    }
+}
+
 /// A [`HostController`] with room for `iterations` per decision, configured with `setup`.
 pub fn host_controller(setup: Setup, iterations: u32) -> Result<HostController, Error> {
+    host_controller_with(setup, iterations)
+}
+
+/// A host controller whose nodes keep `St`, with room for `iterations` per decision.
+pub fn host_controller_with<St: NodeState<State = Scene>>(
+    setup: Setup,
+    iterations: u32,
+) -> Result<Controller<Box<[Node<St>]>, BoxedFilter, St>, Error> {
     if iterations > Budget::MAX_ITERATIONS {
         return Err(Error::TooManyIterations);
     }
@@ -89,6 +122,35 @@ pub fn host_controller(setup: Setup, iterations: u32) -> Result<HostController, 
     let mut c = Controller::with_storage(storage, BoxedFilter(Box::new(PaperFilter::new())))?;
     c.configure(setup)?;
     Ok(c)
+}
+
+/// A host controller of either node kind (the search agents and the ECU process hold one).
+pub enum Unit {
+    /// Exact nodes.
+    Exact(HostController),
+    /// Compact nodes.
+    Compact(HostCompactController),
+}
+
+/// `$body` with `$c` bound to the [`Unit`]'s controller, whichever its node kind.
+macro_rules! with_unit {
+    ($unit:expr, $c:ident => $body:expr) => {
+        match $unit {
+            $crate::agents::Unit::Exact($c) => $body,
+            $crate::agents::Unit::Compact($c) => $body,
+        }
+    };
+}
+pub(crate) use with_unit;
+
+impl Unit {
+    /// A controller with `kind` nodes and room for `iterations` per decision.
+    pub fn new(kind: NodeKind, setup: Setup, iterations: u32) -> Result<Self, Error> {
+        Ok(match kind {
+            NodeKind::Exact => Unit::Exact(host_controller_with(setup, iterations)?),
+            NodeKind::Compact => Unit::Compact(host_controller_with(setup, iterations)?),
+        })
+    }
 }
 
 /// What to do when the planner refused or chose an action pruned in the true state: keep the ACC,
@@ -166,7 +228,8 @@ impl Net {
 /// An agent that decides by tree search: the core's [`Controller`], guided by the agent's
 /// [`Net`] (run-time weights, so through [`Controller::decide_with`]).
 pub struct SearchAgent {
-    controller: HostController,
+    controller: Unit,
+    setup: Setup,
     seed: u64,
     net: Net,
     iterations: u32,
@@ -185,19 +248,30 @@ impl SearchAgent {
             search: config,
             ..Setup::deployed(Case::Continuous, 0)
         };
-        let controller = match host_controller(setup, iterations) {
+        let controller = match Unit::new(NodeKind::Exact, setup, iterations) {
             Ok(c) => c,
             // The configs passed here are the core's validated constants.
             Err(e) => panic!("invalid search configuration: {e}"),
         };
         Self {
             controller,
+            setup,
             seed: 0,
             net,
             iterations,
             mode,
             records: None,
         }
+    }
+
+    /// The same agent with tree nodes of `kind` (the default is [`NodeKind::Exact`]).
+    pub fn with_nodes(mut self, kind: NodeKind) -> Self {
+        match Unit::new(kind, self.setup, self.iterations) {
+            Ok(c) => self.controller = c,
+            // `new` built a controller with this very setup.
+            Err(e) => panic!("invalid search configuration: {e}"),
+        }
+        self
     }
 
     /// From now on, keep a [`RootRecord`] of every decision (self-play uses this).
@@ -215,61 +289,77 @@ impl SearchAgent {
     }
 
     fn decide(&mut self, input: &AgentInput<'_>) -> Result<(Action, RootRecord), Error> {
-        let model = input.model;
-        if self.controller.model() != model {
-            // A new model (the first decision, or another case): configuring reseeds with the
-            // episode's seed, the state `reset` left — no decision was taken in between.
-            self.controller.configure(Setup {
-                model: *model,
-                network: EvaluatorKind::Uniform,
-                search: *self.controller.planner().config(),
-                seed: self.seed,
-            })?;
-        }
-        let (params, case) = (model.params(), model.case());
-        let mut ev = self.net.evaluator(params, case);
-        let budget = Budget::iterations(self.iterations);
-        let c = &mut self.controller;
-        let (decision, root) = match self.mode {
-            BeliefMode::TrueState => (
-                c.decide_with(
-                    &mut ev,
-                    Start::State(input.scene, input.drivers),
-                    budget,
-                    &NoClock,
-                )?,
-                Features::of(input.scene, params, case),
-            ),
-            BeliefMode::Omniscient => {
-                let obs = sensor::observe(input.scene, params);
-                let scene = obs.to_scene(params)?;
-                let drivers = sensor::true_drivers(&obs, input.drivers);
-                let start = Start::State(&scene, &drivers);
-                let d = c.decide_with(&mut ev, start, budget, &NoClock)?;
-                (d, Features::of(&scene, params, case))
-            }
-            BeliefMode::Pf => {
-                c.observe(&sensor::observe(input.scene, params))?;
-                let d = c.decide_with(&mut ev, Start::Belief, budget, &NoClock)?;
-                let scene = c.belief().scene().unwrap_or(input.scene);
-                (d, Features::of(scene, params, case))
-            }
-        };
-        Ok((
-            decision.action,
-            RootRecord {
-                features: root,
-                policy: decision.policy,
-            },
-        ))
+        let (seed, iterations, mode) = (self.seed, self.iterations, self.mode);
+        let net = &self.net;
+        with_unit!(&mut self.controller, c => {
+            decide_with_controller(c, net, seed, iterations, mode, input)
+        })
     }
+}
+
+/// One decision of a [`SearchAgent`] with its controller `c`, whichever its node kind.
+fn decide_with_controller<St: NodeState<State = Scene>>(
+    c: &mut Controller<Box<[Node<St>]>, BoxedFilter, St>,
+    net: &Net,
+    seed: u64,
+    iterations: u32,
+    mode: BeliefMode,
+    input: &AgentInput<'_>,
+) -> Result<(Action, RootRecord), Error> {
+    let model = input.model;
+    if c.model() != model {
+        // A new model (the first decision, or another case): configuring reseeds with the
+        // episode's seed, the state `reset` left — no decision was taken in between.
+        c.configure(Setup {
+            model: *model,
+            network: EvaluatorKind::Uniform,
+            search: *c.planner().config(),
+            seed,
+        })?;
+    }
+    let (params, case) = (model.params(), model.case());
+    let mut ev = net.evaluator(params, case);
+    let budget = Budget::iterations(iterations);
+    let (decision, root) = match mode {
+        BeliefMode::TrueState => (
+            c.decide_with(
+                &mut ev,
+                Start::State(input.scene, input.drivers),
+                budget,
+                &NoClock,
+            )?,
+            Features::of(input.scene, params, case),
+        ),
+        BeliefMode::Omniscient => {
+            let obs = sensor::observe(input.scene, params);
+            let scene = obs.to_scene(params)?;
+            let drivers = sensor::true_drivers(&obs, input.drivers);
+            let start = Start::State(&scene, &drivers);
+            let d = c.decide_with(&mut ev, start, budget, &NoClock)?;
+            (d, Features::of(&scene, params, case))
+        }
+        BeliefMode::Pf => {
+            c.observe(&sensor::observe(input.scene, params))?;
+            let d = c.decide_with(&mut ev, Start::Belief, budget, &NoClock)?;
+            let scene = c.belief().scene().unwrap_or(input.scene);
+            (d, Features::of(scene, params, case))
+        }
+    };
+    Ok((
+        decision.action,
+        RootRecord {
+            features: root,
+            policy: decision.policy,
+        },
+    ))
 }
 
 impl Agent for SearchAgent {
     fn reset(&mut self, episode_seed: u64) {
         self.seed = splitmix64(episode_seed ^ Stream::Agent as u64);
         // Configured since `new`, so reseeding cannot fail.
-        let _ = self.controller.reseed(self.seed);
+        let seed = self.seed;
+        let _ = with_unit!(&mut self.controller, c => c.reseed(seed));
     }
     fn act(&mut self, input: &AgentInput<'_>) -> Action {
         let (action, record) = match self.decide(input) {

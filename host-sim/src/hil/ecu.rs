@@ -16,7 +16,7 @@ use zerodrive_core::{Case, GenerativeModel};
 use super::log::{
     LogError, LogHeader, LoggedDecision, LoggedEgo, LoggedVehicle, read_frame, write_frame,
 };
-use crate::agents::{HostController, host_controller};
+use crate::agents::{NodeKind, Unit, with_unit};
 
 /// A bench → ECU message.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,7 +53,7 @@ pub enum Response {
 /// and baked network), deciding from observations only — the same unit the C ABI and the
 /// Cortex-M firmware run.
 pub struct EcuPlanner {
-    controller: HostController,
+    controller: Unit,
     iterations: u32,
 }
 
@@ -85,7 +85,12 @@ impl EcuPlanner {
         if h.iterations == 0 {
             return Err("iterations must be at least 1".into());
         }
-        let controller = host_controller(setup, h.iterations).map_err(|e| e.to_string())?;
+        let nodes = match h.nodes.as_str() {
+            "exact" => NodeKind::Exact,
+            "compact" => NodeKind::Compact,
+            n => return Err(format!("unknown node kind {n:?} (exact or compact)")),
+        };
+        let controller = Unit::new(nodes, setup, h.iterations).map_err(|e| e.to_string())?;
         Ok(Self {
             controller,
             iterations: h.iterations,
@@ -95,7 +100,7 @@ impl EcuPlanner {
     /// Forgets everything and seeds the planner (start of an episode).
     pub fn reset(&mut self, seed: u64) {
         // Configured in `new`, so reseeding cannot fail.
-        let _ = self.controller.reseed(seed);
+        let _ = with_unit!(&mut self.controller, c => c.reseed(seed));
     }
 
     /// One control step: belief update with observation number `sequence`, then the decision.
@@ -108,11 +113,11 @@ impl EcuPlanner {
         let obs = super::log::observation(ego, vehicles)
             .map_err(|e| e.to_string())?
             .with_sequence(sequence);
-        self.controller.observe(&obs).map_err(|e| e.to_string())?;
-        let d = self
-            .controller
-            .decide(Budget::iterations(self.iterations), &NoClock)
-            .map_err(|e| e.to_string())?;
+        let budget = Budget::iterations(self.iterations);
+        let d = with_unit!(&mut self.controller, c => {
+            c.observe(&obs).map_err(|e| e.to_string())?;
+            c.decide(budget, &NoClock).map_err(|e| e.to_string())?
+        });
         Ok(LoggedDecision {
             action: d.action.index() as u8,
             policy: d.policy,

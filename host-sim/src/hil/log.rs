@@ -11,8 +11,8 @@
 //! are refused before anything is allocated. The same framing carries the request/response link
 //! of `zerodrive ecu` ([`super::ecu`]), so a bench speaks one format.
 //!
-//! Version 1 logs (no frame count in the header) are still read; a version 1 log cut exactly at a
-//! frame boundary cannot be told from a complete one.
+//! Version 1 logs (no frame count in the header) and version 2 logs (no node kind: exact) are
+//! still read; a version 1 log cut exactly at a frame boundary cannot be told from a complete one.
 //!
 //! Every failure is a [`LogError`] that names the frame (0 = the header), never a panic.
 
@@ -24,8 +24,8 @@ use zerodrive_core::scene::{AccState, VehicleState};
 
 /// Magic bytes at the start of a log.
 pub const MAGIC: [u8; 8] = *b"ZDLOG\0\0\0";
-/// Format version this build writes (it also reads version 1).
-pub const VERSION: u16 = 2;
+/// Format version this build writes (it also reads versions 1 and 2).
+pub const VERSION: u16 = 3;
 /// Largest frame payload accepted (bytes).
 pub const MAX_FRAME: u32 = 1 << 20;
 
@@ -48,6 +48,38 @@ pub struct LogHeader {
     pub source_commit: String,
     /// Frames that follow the header (`None` in version 1 logs, and on the ECU link).
     pub frames: Option<u64>,
+    /// What the planner's tree nodes keep of a scene: `exact` or `compact` (version 3; older
+    /// logs are `exact`).
+    pub nodes: String,
+}
+
+/// The header as version 2 wrote it (no node kind).
+#[derive(Deserialize)]
+struct LogHeaderV2 {
+    case: String,
+    agent: String,
+    net: String,
+    iterations: u32,
+    seed: u64,
+    episodes: u64,
+    source_commit: String,
+    frames: Option<u64>,
+}
+
+impl From<LogHeaderV2> for LogHeader {
+    fn from(h: LogHeaderV2) -> Self {
+        Self {
+            case: h.case,
+            agent: h.agent,
+            net: h.net,
+            iterations: h.iterations,
+            seed: h.seed,
+            episodes: h.episodes,
+            source_commit: h.source_commit,
+            frames: h.frames,
+            nodes: "exact".into(),
+        }
+    }
 }
 
 /// The header as version 1 wrote it (no frame count).
@@ -73,6 +105,7 @@ impl From<LogHeaderV1> for LogHeader {
             episodes: h.episodes,
             source_commit: h.source_commit,
             frames: None,
+            nodes: "exact".into(),
         }
     }
 }
@@ -407,6 +440,9 @@ pub fn read_header<R: Read>(r: &mut R) -> Result<LogHeader, LogError> {
     };
     match version {
         1 => read_frame::<_, LogHeaderV1>(r, 0)?
+            .map(LogHeader::from)
+            .ok_or(missing),
+        2 => read_frame::<_, LogHeaderV2>(r, 0)?
             .map(LogHeader::from)
             .ok_or(missing),
         VERSION => read_frame(r, 0)?.ok_or(missing),
