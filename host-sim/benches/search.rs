@@ -34,7 +34,7 @@ fn decisions(c: &mut Criterion) {
             ("mcts-nn uniform", SearchConfig::MCTS_NN),
             ("standard mcts", SearchConfig::STANDARD_MCTS),
         ] {
-            let storage = vec![Node::EMPTY; 2001].into_boxed_slice();
+            let storage = vec![Node::<Scene>::EMPTY; 2001].into_boxed_slice();
             let mut planner = Planner::with_storage(storage, config, 1).unwrap();
             let id = BenchmarkId::new(name, format!("scene {k} ({} cars)", scene.others.len()));
             group.bench_function(id, |b| {

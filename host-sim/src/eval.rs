@@ -340,6 +340,7 @@ mod tests {
             seed,
             iterations: None,
             belief: None,
+            nodes: None,
             mean_speed: 0.0,
             mean_speed_stderr: 0.0,
             reward_per_step: 0.0,

@@ -42,6 +42,7 @@ fn search(belief: BeliefMode) -> AgentOptions {
         belief,
         net: NetKind::I8,
         weights: None,
+        nodes: Default::default(),
     }
 }
 

@@ -5,7 +5,7 @@ use zerodrive_core::search::planner::run_search;
 use zerodrive_core::search::{
     Budget, NoClock, Node, Planner, Problem, SearchConfig, SearchState, Tree, UniformEvaluator,
 };
-use zerodrive_core::{Action, ActionMask, Case, GenerativeModel, Rng};
+use zerodrive_core::{Action, ActionMask, Case, GenerativeModel, Rng, Scene};
 use zerodrive_sim::episode::initial_state;
 use zerodrive_sim::seeds::episode_seed;
 
@@ -101,7 +101,7 @@ fn finds_the_optimum_and_concentrates_visits() {
 
 #[test]
 fn never_returns_a_pruned_action_on_highway_scenes() {
-    let storage = || vec![Node::EMPTY; 101].into_boxed_slice();
+    let storage = || vec![Node::<Scene>::EMPTY; 101].into_boxed_slice();
     let mut planners = [
         Planner::with_storage(storage(), SearchConfig::STANDARD_MCTS, 5).unwrap(),
         Planner::with_storage(storage(), SearchConfig::MCTS_NN, 5).unwrap(),

@@ -79,7 +79,7 @@ impl Belief for BoxedFilter {
 
 /// The host's deployed unit: the core's [`Controller`] over a heap tree of `iterations + 1`
 /// nodes (each iteration adds at most one) and the paper's filter on the heap.
-pub type HostController = Controller<Box<[Node<Scene>]>, BoxedFilter>;
+pub type HostController = HostControllerOf<Scene>;
 
 /// [`HostController`] with [`CompactScene`] nodes (`--nodes compact`), the host twin of the
 /// core's `CompactPaperController`.
@@ -110,11 +110,14 @@ pub fn host_controller(setup: Setup, iterations: u32) -> Result<HostController, 
     host_controller_with(setup, iterations)
 }
 
+/// The host controller whose tree nodes keep `St`.
+pub type HostControllerOf<St> = Controller<Box<[Node<St>]>, BoxedFilter, St>;
+
 /// A host controller whose nodes keep `St`, with room for `iterations` per decision.
 pub fn host_controller_with<St: NodeState<State = Scene>>(
     setup: Setup,
     iterations: u32,
-) -> Result<Controller<Box<[Node<St>]>, BoxedFilter, St>, Error> {
+) -> Result<HostControllerOf<St>, Error> {
     if iterations > Budget::MAX_ITERATIONS {
         return Err(Error::TooManyIterations);
     }
@@ -299,7 +302,7 @@ impl SearchAgent {
 
 /// One decision of a [`SearchAgent`] with its controller `c`, whichever its node kind.
 fn decide_with_controller<St: NodeState<State = Scene>>(
-    c: &mut Controller<Box<[Node<St>]>, BoxedFilter, St>,
+    c: &mut HostControllerOf<St>,
     net: &Net,
     seed: u64,
     iterations: u32,
