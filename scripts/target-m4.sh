@@ -8,7 +8,10 @@
 #   4. builds the firmware tests/cortex-m4 with that log baked in, checks that the static
 #      controller sits in .bss (no flash copy), and prints flash and RAM;
 #   5. runs it under QEMU with -icount: every frame's decision must be bit-identical to the
-#      host's (the firmware exits non-zero otherwise), and it prints instruction counts.
+#      host's (the firmware exits non-zero otherwise), and it prints instruction counts;
+#   6. without --log, does 3–5 again with a log recorded by the compact-node controller
+#      (`record --nodes compact`): the firmware then runs CompactPaperController with RAM limited
+#      to 512 KiB, so the link fails if controller, statics and stack do not fit.
 # If `rustup target add` cannot reach its server, the check prints one SKIPPED line and exits 0;
 # every other failure fails.
 #
@@ -52,28 +55,38 @@ ls -l target/thumbv7em-none-eabihf/release/libzerodrive_capi.a | awk '{ print "l
 
 fw="$root/tests/cortex-m4"
 mkdir -p "$fw/target"
-if [ -z "$log" ]; then
-  echo "== recording the HIL log on the host"
-  log="$fw/target/m4-drive.zdlog"
-  cargo run --release -q -p zerodrive-sim -- record --case exit --agent mcts-nn --net i8 \
-    --episodes 1 --seed "$seed" --iterations "$iterations" --out "$log"
-fi
-log=$(cd "$(dirname "$log")" && pwd)/$(basename "$log")
 
-echo "== building the firmware (log: $log)"
-(cd "$fw" && ZERODRIVE_M4_LOG="$log" cargo build --release -q)
-elf="$fw/target/thumbv7em-none-eabihf/release/zerodrive-cortex-m4"
-sizes=$(arm-none-eabi-size -A "$elf")
-sec() { echo "$sizes" | awk -v s="$1" '$1 == s { print $2 }'; }
-vt=$(sec .vector_table); text=$(sec .text); ro=$(sec .rodata); data=$(sec .data); bss=$(sec .bss)
-echo "flash: $((vt + text + ro + data)) B (.vector_table $vt, .text $text, .rodata $ro, .data $data)"
-echo "RAM (statics): $((data + bss)) B (.data $data, .bss $bss), plus the stack measured below"
-if [ "$data" -gt 1024 ]; then
-  echo "FAIL: .data is $data B — the static controller is not all zeros and costs a flash copy"
-  exit 1
-fi
+# Builds the firmware with the log $1 baked in, checks and prints its sizes, and runs it.
+run_firmware() {
+  local log=$1
+  echo "== building the firmware (log: $log)"
+  (cd "$fw" && ZERODRIVE_M4_LOG="$log" cargo build --release -q)
+  local elf="$fw/target/thumbv7em-none-eabihf/release/zerodrive-cortex-m4"
+  local sizes
+  sizes=$(arm-none-eabi-size -A "$elf")
+  sec() { echo "$sizes" | awk -v s="$1" '$1 == s { print $2 }'; }
+  local vt text ro data bss
+  vt=$(sec .vector_table); text=$(sec .text); ro=$(sec .rodata); data=$(sec .data); bss=$(sec .bss)
+  echo "flash: $((vt + text + ro + data)) B (.vector_table $vt, .text $text, .rodata $ro, .data $data)"
+  echo "RAM (statics): $((data + bss)) B (.data $data, .bss $bss), plus the stack measured below"
+  if [ "$data" -gt 1024 ]; then
+    echo "FAIL: .data is $data B — the static controller is not all zeros and costs a flash copy"
+    exit 1
+  fi
+  echo "== running under QEMU (mps2-an386, -icount)"
+  # The runner is in tests/cortex-m4/.cargo/config.toml; semihosting exit status is the verdict.
+  (cd "$fw" && ZERODRIVE_M4_LOG="$log" timeout 1800 cargo run --release -q)
+}
 
-echo "== running under QEMU (mps2-an386, -icount)"
-# The runner is in tests/cortex-m4/.cargo/config.toml; semihosting exit status is the verdict.
-(cd "$fw" && ZERODRIVE_M4_LOG="$log" timeout 1800 cargo run --release -q)
+if [ -n "$log" ]; then
+  run_firmware "$(cd "$(dirname "$log")" && pwd)/$(basename "$log")"
+else
+  for nodes in exact compact; do
+    echo "== recording the HIL log on the host ($nodes nodes)"
+    log="$fw/target/m4-drive-$nodes.zdlog"
+    cargo run --release -q -p zerodrive-sim -- record --case exit --agent mcts-nn --net i8 \
+      --episodes 1 --seed "$seed" --iterations "$iterations" --nodes "$nodes" --out "$log"
+    run_firmware "$log"
+  done
+fi
 echo "target check: ok"

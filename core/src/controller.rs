@@ -423,10 +423,10 @@ mod tests {
     }
 
     /// M8's RAM target: the paper's capacities with compact nodes fit in 512 KiB, and the
-    /// compact node is 156 bytes on every target (the exact one 344 on x86-64, 336 on the M4).
+    /// compact node is 148 bytes on every target (the exact one 344 on x86-64, 336 on the M4).
     #[test]
     fn compact_paper_controller_fits_in_512_kib() {
-        assert_eq!(core::mem::size_of::<Node<CompactScene>>(), 156);
+        assert_eq!(core::mem::size_of::<Node<CompactScene>>(), 148);
         let size = core::mem::size_of::<CompactPaperController>();
         assert!(size <= 512 * 1024, "{size} B");
     }

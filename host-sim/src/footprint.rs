@@ -18,11 +18,11 @@
 use serde::Serialize;
 use zerodrive_core::Case;
 use zerodrive_core::belief::PaperFilter;
-use zerodrive_core::controller::{PaperController, Setup};
+use zerodrive_core::controller::{CompactPaperController, PaperController, Setup};
 use zerodrive_core::network::NetworkWeights;
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::scene::Scene;
-use zerodrive_core::search::{Budget, NoClock, Node};
+use zerodrive_core::search::{Budget, CompactScene, NoClock, Node};
 
 use crate::agents::host_controller;
 use crate::worst_case::constructed;
@@ -42,6 +42,12 @@ pub struct Footprint {
     pub other_ram: usize,
     /// The 1 MiB target.
     pub ram_target: usize,
+    /// `size_of::<CompactPaperController>()`: the same capacities with compact nodes.
+    pub compact_planner_ram: usize,
+    /// One compact tree node.
+    pub compact_node: usize,
+    /// The compact controller's 512 KiB target (M8).
+    pub compact_ram_target: usize,
     /// f32 constants of one case.
     pub f32_constants: usize,
     /// int8 constants of one case.
@@ -71,6 +77,9 @@ pub fn measure(probe: Option<&std::path::Path>) -> Result<Footprint, String> {
         filter_ram: filter,
         other_ram: planner.saturating_sub(tree + filter),
         ram_target: 1 << 20,
+        compact_planner_ram: std::mem::size_of::<CompactPaperController>(),
+        compact_node: std::mem::size_of::<Node<CompactScene>>(),
+        compact_ram_target: 512 << 10,
         f32_constants: f32c,
         i8_constants: i8c,
         flash_total: 2 * (f32c + i8c),
@@ -194,6 +203,18 @@ impl Footprint {
             kib(self.planner_ram),
             self.ram_target,
             if self.planner_ram <= self.ram_target {
+                "met"
+            } else {
+                "NOT met"
+            }
+        );
+        t += &format!(
+            "  with compact nodes (CompactPaperController, lossy): {} B ({:.1} KiB; nodes × {} B) — target ≤ {} B (512 KiB): {}\n",
+            self.compact_planner_ram,
+            kib(self.compact_planner_ram),
+            self.compact_node,
+            self.compact_ram_target,
+            if self.compact_planner_ram <= self.compact_ram_target {
                 "met"
             } else {
                 "NOT met"

@@ -1,5 +1,6 @@
-//! A compact encoding of a [`Scene`] for the nodes of a search tree: 88 bytes instead of 268,
-//! so that the paper's tree (`n = 2000`) and particle filter (`M = 500`) fit in 512 KiB of RAM
+//! A compact encoding of a [`Scene`] for the nodes of a search tree: 88 bytes instead of 268
+//! (and the node's priors in 16 bits), so that the paper's tree (`n = 2000`) and particle filter
+//! (`M = 500`) fit in 512 KiB of RAM with room for the stack
 //! ([`CompactPaperController`](crate::controller::CompactPaperController)).
 //!
 //! The ego and its ACC setpoint are kept exactly (`f32` bits). Each surrounding vehicle is 28
@@ -26,6 +27,9 @@ use super::tree::NodeState;
 
 /// Bytes of the packed vehicles: two vehicles (56 bits) per 7 bytes.
 const VEHICLE_BYTES: usize = N_MAX.div_ceil(2) * 7;
+
+/// Full scale of a stored prior.
+const PRIOR_SCALE: f32 = u16::MAX as f32;
 
 /// Position step (m).
 const DX_UNIT: f32 = 0.05;
@@ -110,6 +114,17 @@ impl CompactScene {
 impl NodeState for CompactScene {
     type State = Scene;
     const EMPTY: Self = CompactScene::EMPTY;
+
+    /// Priors in 16 bits: `round(p·65 535)`, a resolution of 1.5·10⁻⁵.
+    type Prior = u16;
+    const NO_PRIOR: u16 = 0;
+    fn store_prior(p: f32) -> u16 {
+        // NaN clamps to NaN and casts to 0.
+        libm::roundf(p.clamp(0.0, 1.0) * PRIOR_SCALE) as u16
+    }
+    fn load_prior(p: u16) -> f32 {
+        p as f32 / PRIOR_SCALE
+    }
 
     fn store(scene: &Scene, slot: &mut Self) {
         let e = &scene.ego;

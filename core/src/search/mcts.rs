@@ -241,7 +241,7 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
         let value = sanitize_value(value);
         if let Some(node) = self.get_mut(i as usize) {
             node.legal = legal;
-            node.prior = mask_prior(&prior, legal);
+            node.prior = mask_prior(&prior, legal).map(St::store_prior);
             node.q = [value; Action::COUNT];
         }
         value
@@ -275,7 +275,8 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
                 let eps = config.dirichlet_epsilon;
                 for a in node.legal.iter() {
                     let k = a.index();
-                    node.prior[k] = (1.0 - eps) * node.prior[k] + eps * eta[k];
+                    let p = (1.0 - eps) * St::load_prior(node.prior[k]) + eps * eta[k];
+                    node.prior[k] = St::store_prior(p);
                 }
             }
         }
@@ -293,7 +294,8 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
             let score = match config.selection {
                 Selection::Puct { c_puct } => {
                     node.q[k] / q_max
-                        + c_puct * node.prior[k] * libm::sqrtf(total + 1.0) / (n + 1.0)
+                        + c_puct * St::load_prior(node.prior[k]) * libm::sqrtf(total + 1.0)
+                            / (n + 1.0)
                 }
                 Selection::Uct { c_uct } if n > 0.0 => {
                     node.q[k] / q_max + c_uct * libm::sqrtf(libm::logf(total) / n)

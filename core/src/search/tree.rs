@@ -37,11 +37,28 @@ pub trait NodeState: Clone {
     fn store(state: &Self::State, slot: &mut Self);
     /// The state this slot holds.
     fn load(&self) -> Self::State;
+
+    /// How the node keeps each prior `P(s, a)`: `f32` for the exact nodes, possibly smaller.
+    type Prior: Copy + core::fmt::Debug + PartialEq;
+    /// An empty slot's prior.
+    const NO_PRIOR: Self::Prior;
+    /// Encodes a prior in `[0, 1]`.
+    fn store_prior(p: f32) -> Self::Prior;
+    /// Decodes a prior.
+    fn load_prior(p: Self::Prior) -> f32;
 }
 
 impl<T: SearchState> NodeState for T {
     type State = T;
+    type Prior = f32;
     const EMPTY: Self = T::EMPTY;
+    const NO_PRIOR: f32 = 0.0;
+    fn store_prior(p: f32) -> f32 {
+        p
+    }
+    fn load_prior(p: f32) -> f32 {
+        p
+    }
     fn store(state: &T, slot: &mut T) {
         slot.clone_from(state);
     }
@@ -60,7 +77,7 @@ pub(crate) const NONE: u16 = 0;
 /// and the nodes the search reads it from (terminal, over-deep, nothing unpruned) are never
 /// selected from, so their `Q(s, a)` never move from it.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Node<St> {
+pub struct Node<St: NodeState> {
     /// The state `s` (as its [`NodeState`] keeps it).
     pub state: St,
     /// Reward of the transition from the parent into this state.
@@ -69,8 +86,9 @@ pub struct Node<St> {
     pub terminal: bool,
     /// Unpruned actions of the state.
     pub legal: ActionMask,
-    /// Prior `P(s, a)`, masked and renormalised (with root noise in training).
-    pub prior: [f32; Action::COUNT],
+    /// Prior `P(s, a)`, masked and renormalised (with root noise in training), as the
+    /// [`NodeState`] keeps it (see [`Node::prior_of`]).
+    pub prior: [St::Prior; Action::COUNT],
     /// Visit counts `N(s, a)`.
     pub visits: [u16; Action::COUNT],
     /// Action values `Q(s, a)`, initialised to `V(s)`.
@@ -86,12 +104,17 @@ impl<St: NodeState> Node<St> {
         reward: 0.0,
         terminal: false,
         legal: ActionMask::EMPTY,
-        prior: [0.0; Action::COUNT],
+        prior: [St::NO_PRIOR; Action::COUNT],
         visits: [0; Action::COUNT],
         q: [0.0; Action::COUNT],
         first_child: [NONE; Action::COUNT],
         next_sibling: NONE,
     };
+
+    /// `P(s, a)`.
+    pub fn prior_of(&self, a: Action) -> f32 {
+        St::load_prior(self.prior[a.index()])
+    }
 
     /// `V(s)`: the value the node was created with (see the type's docs).
     pub fn value(&self) -> f32 {
@@ -191,7 +214,7 @@ impl<St: NodeState, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>> Tree<St, S> {
         node.reward = reward;
         node.terminal = terminal;
         node.legal = ActionMask::EMPTY;
-        node.prior = [0.0; Action::COUNT];
+        node.prior = [St::NO_PRIOR; Action::COUNT];
         node.visits = [0; Action::COUNT];
         node.q = [0.0; Action::COUNT];
         node.first_child = [NONE; Action::COUNT];

@@ -1,5 +1,9 @@
-//! zerodrive on an emulated Cortex-M4F (QEMU `mps2-an386`): the deployed [`PaperController`] in
-//! a `static`, fed a HIL log recorded on the host frame by frame.
+//! zerodrive on an emulated Cortex-M4F (QEMU `mps2-an386`): the deployed
+//! [`PaperController`](zerodrive_core::controller::PaperController) in a `static` — or, when
+//! the log was recorded with `--nodes compact`, the
+//! [`CompactPaperController`](zerodrive_core::controller::CompactPaperController) with all of
+//! RAM limited to 512 KiB (the build script writes the memory map) — fed a HIL log recorded on
+//! the host frame by frame.
 //!
 //! For every frame it runs the belief update and the decision exactly as the host's `zerodrive
 //! ecu` does, compares the decision bit for bit with the recorded one (action, π and root value
@@ -19,7 +23,11 @@ use core::fmt::Write as _;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use heapless::{String, Vec};
-use zerodrive_core::controller::{PaperController, Setup};
+use zerodrive_core::controller::Setup;
+#[cfg(compact_nodes)]
+use zerodrive_core::controller::CompactPaperController as Deployed;
+#[cfg(not(compact_nodes))]
+use zerodrive_core::controller::PaperController as Deployed;
 use zerodrive_core::network::Features;
 use zerodrive_core::network::baked;
 use zerodrive_core::observation::{Observation, ObservedVehicle};
@@ -74,7 +82,7 @@ mod log {
     include!(concat!(env!("OUT_DIR"), "/frames.rs"));
 }
 
-const MAX_FRAMES: usize = 1024;
+const MAX_FRAMES: usize = 256;
 type Msg = String<160>;
 
 fn message(e: Error) -> Msg {
@@ -167,10 +175,10 @@ impl core::fmt::Display for Bound {
 #[entry]
 fn main() -> ! {
     // All zero bytes: in `.bss`, costs no flash.
-    static mut CONTROLLER: PaperController = PaperController::new();
+    static mut CONTROLLER: Deployed = Deployed::new();
     // The per-frame counts live in statics too, so that the stack measured is the decision's.
     static mut SAMPLES: [Vec<u64, MAX_FRAMES>; 4] = [const { Vec::new() }; 4];
-    let controller: &'static mut PaperController = CONTROLLER;
+    let controller: &'static mut Deployed = CONTROLLER;
     let [observe_i, decide_i, total_i, per_iter] = SAMPLES;
 
     stack::paint();
@@ -334,12 +342,30 @@ fn main() -> ! {
         stack::high_water(),
         stack::available()
     );
-    hprintln!(
-        "controller (PaperController): {} bytes, a static in .bss: tree node {} B x 2001, filter {} B",
-        core::mem::size_of::<PaperController>(),
+    #[cfg(not(compact_nodes))]
+    let (name, node) = (
+        "PaperController",
         core::mem::size_of::<zerodrive_core::search::Node<zerodrive_core::Scene>>(),
+    );
+    #[cfg(compact_nodes)]
+    let (name, node) = (
+        "CompactPaperController",
+        core::mem::size_of::<zerodrive_core::search::Node<zerodrive_core::search::CompactScene>>(),
+    );
+    hprintln!(
+        "controller ({}): {} bytes, a static in .bss: tree node {} B x 2001, filter {} B",
+        name,
+        core::mem::size_of::<Deployed>(),
+        node,
         core::mem::size_of::<zerodrive_core::belief::PaperFilter>()
     );
+    if log::FRAMES.len() > MAX_FRAMES {
+        hprintln!(
+            "note: the counts above are over the first {} of {} frames",
+            MAX_FRAMES,
+            log::FRAMES.len()
+        );
+    }
     finish(mismatches == 0)
 }
 
