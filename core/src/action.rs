@@ -2,7 +2,7 @@
 //!
 //! Actions (paper Table "Action space"): a1 keep, a2 ACC down, a3 ACC up, a4 lane right,
 //! a5 lane left. The ACC is an IDM whose setpoint `(v_set, T_set)` the actions move on a grid
-//! (SPEC §3). Pruning ([`legal_actions`]) is applied by every planner and to the network prior:
+//! (MODEL.md §3). Pruning ([`legal_actions`]) is applied by every planner and to the network prior:
 //! it removes actions that leave the road, that are impossible on the ACC grid, that break off a
 //! lane change other than by continuing or reversing it, and lane changes that would make the ego
 //! or its new follower brake harder than `a_min` or start with a bumper gap under 4.8 m.
@@ -187,7 +187,7 @@ pub fn lane_change_is_safe(scene: &Scene, drivers: &Drivers, params: &Params, ta
         })
 }
 
-/// The unpruned actions of the ego in `scene` (SPEC §3). Never empty: between lanes both a4 and a5
+/// The unpruned actions of the ego in `scene` (MODEL.md §3). Never empty: between lanes both a4 and a5
 /// are allowed; centred in a lane a1 always is.
 pub fn legal_actions(scene: &Scene, drivers: &Drivers, params: &Params) -> ActionMask {
     let mut mask = ActionMask::EMPTY;

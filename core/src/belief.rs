@@ -1,5 +1,5 @@
 //! The belief over the surrounding drivers: a particle filter factorised per tracked vehicle
-//! (SPEC §4, paper Sect. "Belief state estimator").
+//! (MODEL.md §4, paper Sect. "Belief state estimator").
 //!
 //! A fixed arena of `N_max` tracks × `M` particles of the eight driver parameters. Per
 //! observation, for every vehicle seen both now and at the previous observation:

@@ -3,8 +3,8 @@
 //!
 //! `v̇ = a·(1 − (v/v_set)^4 − (d*/d)^2)`, `d* = d0 + max(0, v·T_set + v·Δv/(2√(ab)))`.
 //!
-//! The `max(0, ·)` on the dynamic part of `d*` is Treiber's formulation of the IDM; SPEC and the
-//! paper write `d*` without it, which only differs when the leader pulls away so fast that the
+//! The `max(0, ·)` on the dynamic part of `d*` is Treiber's formulation of the IDM; the paper
+//! writes `d*` without it, which only differs when the leader pulls away so fast that the
 //! dynamic term is negative — there the unclamped `d*` can turn negative and its *square* would
 //! then demand braking from a vehicle whose leader is escaping. We take the clamp, so `d* ≥ d0`.
 //! The gap is floored at 1 mm so that an overlapping or touching leader gives a huge (finite)

@@ -7,7 +7,7 @@
 //! ([`crate::idm`]) without the `b_max` limit, so an overlap in the target lane (a huge braking
 //! demand) always fails. If both sides qualify, the larger incentive wins; on an exact tie, right.
 //!
-//! Choices where SPEC is silent: only a vehicle centred in a lane evaluates a change (one already
+//! Choices where the paper is silent: only a vehicle centred in a lane evaluates a change (one already
 //! between lanes finishes it); the new follower's current acceleration `a_n` is taken towards its
 //! leader in the target lane.
 

@@ -16,7 +16,7 @@
 //!    noise sequence does not depend on what the ego does.
 //! 4. **Noise cap.** Processing vehicles front to back, a surrounding car's acceleration is capped so
 //!    that after the step its bumper gap to its leader's *new* position is at least
-//!    `noise_min_gap`: the noise can never create a collision (SPEC §2). The ego is not capped.
+//!    `noise_min_gap`: the noise can never create a collision (MODEL.md §2). The ego is not capped.
 //! 5. **Integration** with constant acceleration (Eqs. (12)–(13)); a vehicle whose speed would go
 //!    negative stops within the step at the point where its speed reaches 0.
 //! 6. **Reward** `1 − |v_ego − v_des|/v_des`, plus `c_lc` if the ego initiated or reversed a lane

@@ -1,5 +1,5 @@
 //! What the ego's sensors report: its own full state and the physical state of every vehicle
-//! within `x_sensor`, each with a stable track id (SPEC §4). Driver parameters are never observed.
+//! within `x_sensor`, each with a stable track id (MODEL.md §4). Driver parameters are never observed.
 //!
 //! Lateral positions are reported in lane units and lateral speeds in lanes/s, as a sensor would;
 //! the model only knows positions on the half-lane grid, so `y` must lie on it (within 1e-3

@@ -1,7 +1,7 @@
 //! Every constant of the paper's model, in one place.
 //!
 //! [`Params::default()`] is the paper's Table of model and episode parameters as resolved by
-//! SPEC §2–3; [`DriverParams::NORMAL`], [`DriverParams::TIMID`] and [`DriverParams::AGGRESSIVE`] are
+//! MODEL.md §2–3; [`DriverParams::NORMAL`], [`DriverParams::TIMID`] and [`DriverParams::AGGRESSIVE`] are
 //! its IDM/MOBIL driver table. Nothing else in the crate hard-codes a model number.
 
 use crate::error::{Error, Quantity, check_range};
@@ -99,7 +99,7 @@ impl DriverParams {
     }
 }
 
-/// The constants of the traffic model, the ego's ACC, the reward and the episodes (SPEC §2–3).
+/// The constants of the traffic model, the ego's ACC, the reward and the episodes (MODEL.md §2–3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
     /// Decision interval and integration step `Δt` (s).
@@ -148,7 +148,7 @@ pub struct Params {
     /// Steps of a continuous-case episode, and the step cap of an exit-case episode.
     pub episode_steps: u32,
     /// Smallest bumper gap a noisy surrounding vehicle may leave to its leader after a step (m):
-    /// the cap that keeps the speed noise from creating collisions (SPEC §2).
+    /// the cap that keeps the speed noise from creating collisions (MODEL.md §2).
     pub noise_min_gap: f32,
 }
 

@@ -1,7 +1,7 @@
 //! Rule-based ego policies: the ACC (IDM) plus a lane-change rule, all through [`crate::mobil`].
 //!
 //! Shared by the host's three baseline agents and by standard MCTS, whose rollouts drive the ego
-//! as IDM/MOBIL with the normal driver (SPEC §6). Each keeps the ACC setpoint (never a2/a3, as in
+//! as IDM/MOBIL with the normal driver (MODEL.md §6). Each keeps the ACC setpoint (never a2/a3, as in
 //! the paper's action table where IDM/MOBIL shows only keep and lane changes), finishes any lane
 //! change it is in, and starts one only if the pruning allows it:
 //! - [`LaneChangeRule::Never`] (`idm`): never.
@@ -11,7 +11,7 @@
 //!   holds.
 //!
 //! A lane change resets the ACC to `v_set = v_des` and `T_set` = the actual time gap on the grid
-//! (SPEC §3); these policies do not steer `T_set` back to the normal 1.5 s afterwards.
+//! (MODEL.md §3); these policies do not steer `T_set` back to the normal 1.5 s afterwards.
 
 use crate::action::{Action, ActionMask};
 use crate::mobil;

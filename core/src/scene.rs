@@ -7,7 +7,7 @@
 //!
 //! Lateral positions are kept in *half lanes* (`0` = centre of lane 0, the rightmost; `1` = between
 //! lanes 0 and 1; … `6` = centre of lane 3) because a lane change moves exactly half a lane per step
-//! (SPEC §2). A vehicle between two lanes counts as present in both for every query.
+//! (MODEL.md §2). A vehicle between two lanes counts as present in both for every query.
 //!
 //! Vehicle index `0` is the ego; index `i ≥ 1` is `others[i − 1]`. Where two vehicles share the same
 //! `x`, the one with the larger index counts as ahead, so "ahead" is a strict total order.

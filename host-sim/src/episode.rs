@@ -1,4 +1,4 @@
-//! Initial states (SPEC §3) and the episode runner.
+//! Initial states (MODEL.md §3) and the episode runner.
 //!
 //! An initial state starts with only the ego on the road at `v_x,0` and runs `n_init` steps with
 //! the ego on IDM (normal driver, no lane changes). Each step one random driver is drawn from the

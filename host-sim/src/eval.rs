@@ -1,4 +1,4 @@
-//! Evaluation over the fixed, seeded episodes (SPEC §3: 100 per case, identical for every agent).
+//! Evaluation over the fixed, seeded episodes (MODEL.md §3: 100 per case, identical for every agent).
 //!
 //! Episodes run in parallel with rayon; results are gathered in episode order and reduced
 //! sequentially, so the summary is bit-identical for the same seed whatever the thread count.

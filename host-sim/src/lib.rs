@@ -4,7 +4,7 @@
 //! episode generation, the agents that drive the ego, evaluation over fixed seeded episodes,
 //! rendering, and the `zerodrive` command line.
 //!
-//! - [`episode`]: initial states of SPEC §3 and the episode runner.
+//! - [`episode`]: initial states of MODEL.md §3 and the episode runner.
 //! - [`agents`]: the [`agents::Agent`] trait and the agents (`idm`, `idm-mobil`, `exit-idm`).
 //! - [`belief_run`]: the particle filter along an episode, and its estimation error.
 //! - [`demo`]: `zerodrive demo`, the deployed configuration against IDM/MOBIL in a minute.

@@ -347,7 +347,7 @@ fn refuse_inapplicable(agent: AgentKind, flags: &[FlagUse<'_>]) -> Result<(), St
     Ok(())
 }
 
-/// Options of `zerodrive train` (defaults: the paper's, SPEC §5–6).
+/// Options of `zerodrive train` (defaults: the paper's, MODEL.md §5–6).
 #[cfg(feature = "train")]
 #[derive(clap::Args)]
 struct TrainArgs {

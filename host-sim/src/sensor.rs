@@ -1,4 +1,4 @@
-//! The simulator's sensor: what the ego observes of the true state (SPEC §4).
+//! The simulator's sensor: what the ego observes of the true state (MODEL.md §4).
 //!
 //! Every surrounding vehicle within `x_sensor` of the ego is reported exactly, with its index in
 //! the episode as the track id (vehicles never enter or leave an episode's state, so the index is

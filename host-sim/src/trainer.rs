@@ -1,5 +1,5 @@
 //! The network's trainer on candle: the same architecture as the core's forward pass, the loss of
-//! SPEC §5 / Eq. (7), and SGD with momentum.
+//! MODEL.md §5 / Eq. (7), and SGD with momentum.
 //!
 //! - Loss `ℓ = c1·(z·(1−γ) − σ(v))² − c2·πᵀ log p + c3·‖θ‖²`, (c1, c2, c3) = (100, 1, 1e−4): the
 //!   value term compares the normalised return with the sigmoid output, means over the batch;
@@ -18,7 +18,7 @@ use zerodrive_core::network::features::{EGO_FEATURES, SLOT_FEATURES, SLOTS};
 use zerodrive_core::network::weights::{Dense, NetworkWeights};
 use zerodrive_core::network::{Features, NetworkOutput};
 
-/// Loss weights and optimiser settings (SPEC §5).
+/// Loss weights and optimiser settings (MODEL.md §5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrainConfig {
     /// Value-loss weight `c1`.

@@ -181,7 +181,7 @@ pub fn recorded_features(case: Case, episodes: u64, seed: u64) -> Vec<Features> 
         .collect()
 }
 
-/// How closely an int8 network follows its f32 original (SPEC §5's check).
+/// How closely an int8 network follows its f32 original (MODEL.md §5's check).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Int8Agreement {
     /// States compared.

@@ -1,5 +1,5 @@
 //! Pruning, checked independently of the core's own pruning code: over the states of many
-//! simulated episodes, every offered lane change satisfies SPEC §3 (gaps ≥ 4.8 m, IDM braking of
+//! simulated episodes, every offered lane change satisfies MODEL.md §3 (gaps ≥ 4.8 m, IDM braking of
 //! the ego and of the new follower ≥ −7 m/s²), and between lanes only a4/a5 are offered.
 
 use zerodrive_core::idm::{Leader, acceleration};

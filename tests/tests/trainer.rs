@@ -112,7 +112,7 @@ fn recorded_samples(case: Case, episodes: u64, seed: u64) -> Vec<Sample> {
     out
 }
 
-/// SPEC §5's int8 thresholds on ≥ 10,000 recorded states, with weights from a short training
+/// MODEL.md §5's int8 thresholds on ≥ 10,000 recorded states, with weights from a short training
 /// run (the stand-in the issue names until M5 ships trained weights).
 #[test]
 fn int8_agrees_with_f32_after_a_short_training_run() {

@@ -85,7 +85,7 @@ fn bad_weights_files_are_refused_naming_the_tensor() {
     assert!(from_safetensors(b"not a weights file at all").is_err());
 }
 
-/// int8 against f32 on 10,000+ recorded states, with the shipped weights (SPEC §5 thresholds).
+/// int8 against f32 on 10,000+ recorded states, with the shipped weights (MODEL.md §5 thresholds).
 /// With the trained weights (M5) this is the real check of the deployed int8 network.
 #[test]
 fn int8_agrees_with_f32_on_recorded_states() {

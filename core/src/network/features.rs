@@ -1,4 +1,4 @@
-//! The network's input ξ (SPEC §5): 7 ego features, then 4 per vehicle slot, 20 slots.
+//! The network's input ξ (MODEL.md §5): 7 ego features, then 4 per vehicle slot, 20 slots.
 //!
 //! | ξ | meaning |
 //! |---|---|

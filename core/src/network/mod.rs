@@ -1,7 +1,7 @@
 //! The policy/value network `f_θ(s) = (p(s, θ), V(s, θ))`, Eq. (3): features, weights, and the
 //! hand-written f32 and int8 forward passes. The core only runs it; training lives on the host.
 //!
-//! Architecture (SPEC §5, from the authors' code): each of the 20 vehicle slots goes through the
+//! Architecture (MODEL.md §5, from the authors' code): each of the 20 vehicle slots goes through the
 //! same two layers 4→32→32 (ReLU) — the paper's 1-D convolutions — and a max-pool over slots
 //! makes the result independent of slot order; the pooled 32 values and the 7 ego features go
 //! through two dense layers of 64 (ReLU) into a policy head (32, ReLU, 5, softmax) and a value

@@ -1,4 +1,4 @@
-//! The network's weights (SPEC §5; architecture from the authors' code), as plain arrays.
+//! The network's weights (MODEL.md §5; architecture from the authors' code), as plain arrays.
 //!
 //! Layers, in forward order, with their tensor names in the exported safetensors file
 //! (`<name>.weight` of shape `[out, in]`, row-major, and `<name>.bias` of shape `[out]`):

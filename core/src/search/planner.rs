@@ -51,7 +51,7 @@ impl Problem for HighwayProblem<'_> {
         (t.reward, t.terminal)
     }
 
-    /// IDM/MOBIL with the normal driver (SPEC §6).
+    /// IDM/MOBIL with the normal driver (MODEL.md §6).
     fn rollout_action(&self, state: &Scene, legal: ActionMask) -> Action {
         rule_based_action(
             LaneChangeRule::Mobil,
@@ -161,7 +161,7 @@ pub struct Decision {
 }
 
 /// A belief the planner can keep: it takes in observations and says which state and drivers
-/// the search should start from (SPEC §4: the observed physical state with the most likely
+/// the search should start from (MODEL.md §4: the observed physical state with the most likely
 /// drivers).
 pub trait Belief {
     /// Takes in one observation; a refused observation leaves the belief unchanged.
@@ -284,7 +284,7 @@ impl<S, B, St> Planner<S, B, St> {
 impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: Belief>
     Planner<S, B, St>
 {
-    /// Updates the belief with one observation (SPEC §4). A refused observation leaves the
+    /// Updates the belief with one observation (MODEL.md §4). A refused observation leaves the
     /// belief as it was.
     pub fn observe(&mut self, obs: &Observation, model: &GenerativeModel) -> Result<(), Error> {
         self.belief.observe(obs, model)

@@ -6,7 +6,7 @@
 //!   sensor range) — the setting of the M2 measurements;
 //! - `omniscient`: the observation (vehicles within `x_sensor`) with their true drivers, as in the
 //!   authors' published runs;
-//! - `pf`: the observation with the most likely drivers of the particle filter (SPEC §4).
+//! - `pf`: the observation with the most likely drivers of the particle filter (MODEL.md §4).
 //!
 //! `pf` against `omniscient` is the value of inferring driver intent; `omniscient` against
 //! `true-state` the cost of the sensor horizon.

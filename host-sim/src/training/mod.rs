@@ -1,4 +1,4 @@
-//! AlphaGo Zero-style training of the network (Algorithm 2, SPEC §5–6): self-play with MCTS/NN in
+//! AlphaGo Zero-style training of the network (Algorithm 2, MODEL.md §5–6): self-play with MCTS/NN in
 //! training mode, a replay memory, mini-batch SGD, evaluations on the fixed evaluation episodes,
 //! checkpoints and exact resumption.
 //!
@@ -94,7 +94,7 @@ pub struct TrainOptions {
 }
 
 impl TrainOptions {
-    /// The paper's settings for `case` (SPEC §5–6), 120,000 samples.
+    /// The paper's settings for `case` (MODEL.md §5–6), 120,000 samples.
     pub fn paper(case: Case) -> Self {
         Self {
             case: case.name().to_string(),
