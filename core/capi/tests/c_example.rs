@@ -1,7 +1,9 @@
 //! The C example control loop (`examples/control_loop.c`) compiled by gcc with
 //! `-Wall -Wextra -Werror` against the static library, run on a log replayed from a simulated
 //! drive, compared decision by decision with the same calls made from Rust, and run under
-//! valgrind memcheck. gcc and valgrind must be installed (`.ci/run` installs them).
+//! valgrind memcheck. gcc and valgrind must be installed (`.ci/run` installs them; on Debian
+//! `apt-get install gcc valgrind`). Without them these tests print what is missing and pass as
+//! SKIPPED — unless `ZERODRIVE_REQUIRE_C_TOOLS` is set (as `.ci/run` does), then they fail.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -161,6 +163,35 @@ fn compile_example(dir: &Path, name: &str, flags: &[&str]) -> PathBuf {
     bin
 }
 
+/// Whether `gcc` and `valgrind` run; if not, says which is missing and how to get it, and fails
+/// when `ZERODRIVE_REQUIRE_C_TOOLS` is set.
+fn c_tools_present(test: &str) -> bool {
+    let runs = |tool: &str| {
+        Command::new(tool)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    let missing: Vec<&str> = ["gcc", "valgrind"]
+        .into_iter()
+        .filter(|t| !runs(t))
+        .collect();
+    if missing.is_empty() {
+        return true;
+    }
+    let msg = format!(
+        "{test}: {} not found — install with `apt-get install gcc valgrind` (.ci/run does)",
+        missing.join(" and ")
+    );
+    if std::env::var_os("ZERODRIVE_REQUIRE_C_TOOLS").is_some() {
+        panic!("{msg}");
+    }
+    // Straight to stderr, past the test harness's capture, so that the skip is seen.
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "SKIPPED: {msg}");
+    false
+}
+
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("zerodrive-capi-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -169,6 +200,9 @@ fn scratch(name: &str) -> PathBuf {
 
 #[test]
 fn c_control_loop_matches_rust_and_is_clean_under_valgrind() {
+    if !c_tools_present("c_control_loop_matches_rust_and_is_clean_under_valgrind") {
+        return;
+    }
     let dir = scratch("c");
     let bin = compile(&dir);
     let obs = drive(40);
@@ -218,6 +252,9 @@ fn c_control_loop_matches_rust_and_is_clean_under_valgrind() {
 
 #[test]
 fn bad_calls_get_status_codes() {
+    if !c_tools_present("bad_calls_get_status_codes") {
+        return;
+    }
     let mut p: *mut ZdPlanner = std::ptr::null_mut();
     let mut small = [0u64; 4];
     // SAFETY: every pointer passed is null, or a live local of the stated size.
@@ -318,6 +355,9 @@ fn bad_calls_get_status_codes() {
 /// under AddressSanitizer + UndefinedBehaviorSanitizer.
 #[test]
 fn c_abi_abuse_is_refused_cleanly() {
+    if !c_tools_present("c_abi_abuse_is_refused_cleanly") {
+        return;
+    }
     let dir = scratch("abuse");
     let plain = compile_example(&dir, "bad_calls", &[]);
     let out = Command::new(&plain).output().unwrap();

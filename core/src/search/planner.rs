@@ -692,7 +692,10 @@ mod tests {
             assert!(dec.policy.iter().all(|x| x.is_finite()), "{v}");
             let root = p.tree().root().unwrap();
             assert!(
-                root.q.iter().chain(&root.prior).all(|x: &f32| x.is_finite()),
+                root.q
+                    .iter()
+                    .chain(&root.prior)
+                    .all(|x: &f32| x.is_finite()),
                 "{v}"
             );
         }
