@@ -10,6 +10,6 @@ for c in exit continuous; do
   out="results/mcts-$c-n2000.json"
   if [ -s "$out" ]; then echo "keeping $out"; continue; fi
   ./target/release/zerodrive eval --case "$c" --agent mcts --episodes 100 --seed 1 \
-    --iterations 2000 --json > "$out.tmp"
+    --iterations 2000 --belief true-state --json > "$out.tmp"
   mv "$out.tmp" "$out"
 done

@@ -13,7 +13,9 @@ for s in "${names[@]}"; do
   for a in idm idm-mobil exit-idm mcts mcts-nn; do
     out="results/scenarios/$s-$a.json"
     if [ -s "$out" ]; then echo "keeping $out"; continue; fi
-    "$bin" scenario "$s" --agent "$a" --seed 0 --runs 8 --iterations 2000 \
+    # The committed results searched the true state (the default before the deployed `pf`).
+    belief=(); case "$a" in mcts|mcts-nn) belief=(--belief true-state) ;; esac
+    "$bin" scenario "$s" --agent "$a" --seed 0 --runs 8 --iterations 2000 "${belief[@]}" \
       --out "docs/figures/scenario-$s-$a.svg" --json > "$out.tmp"
     mv "$out.tmp" "$out"
     echo "wrote $out"

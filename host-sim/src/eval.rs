@@ -49,6 +49,9 @@ pub struct Summary {
     /// exact nodes of the paper preset.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nodes: Option<String>,
+    /// MCTS/NN: the forward pass (`i8`, `f32`) and, for a weights file, its path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub net: Option<String>,
     /// Mean over episodes of the episode's mean ego speed (m/s).
     pub mean_speed: f64,
     /// Standard error of `mean_speed` over episodes.
@@ -128,6 +131,7 @@ pub fn summarise(
         iterations: None,
         belief: None,
         nodes: None,
+        net: None,
         mean_speed,
         mean_speed_stderr,
         reward_per_step,
@@ -230,7 +234,11 @@ impl Summary {
             format!("{} / {}", self.episodes, self.seed),
         );
         if let (Some(n), Some(b)) = (self.iterations, &self.belief) {
-            row("search", format!("n = {n}, belief {b}"));
+            let nodes = self.nodes.as_deref().unwrap_or("exact");
+            row("search", format!("n = {n}, belief {b}, {nodes} nodes"));
+        }
+        if let Some(net) = &self.net {
+            row("network", net.clone());
         }
         row(
             "mean speed (m/s)",
@@ -341,6 +349,7 @@ mod tests {
             iterations: None,
             belief: None,
             nodes: None,
+            net: None,
             mean_speed: 0.0,
             mean_speed_stderr: 0.0,
             reward_per_step: 0.0,

@@ -32,6 +32,24 @@ enum CaseArg {
     Exit,
 }
 
+/// The agents that search (what `record` can record).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum SearchAgentArg {
+    /// MCTS/NN, guided by the network.
+    MctsNn,
+    /// Standard MCTS.
+    Mcts,
+}
+
+impl From<SearchAgentArg> for AgentKind {
+    fn from(a: SearchAgentArg) -> Self {
+        match a {
+            SearchAgentArg::MctsNn => AgentKind::MctsNn,
+            SearchAgentArg::Mcts => AgentKind::Mcts,
+        }
+    }
+}
+
 impl From<CaseArg> for Case {
     fn from(c: CaseArg) -> Self {
         match c {
@@ -49,9 +67,9 @@ enum Command {
         /// Test case.
         #[arg(long, value_enum)]
         case: CaseArg,
-        /// Search agent (mcts-nn or mcts).
-        #[arg(long, value_enum, default_value_t = AgentKind::MctsNn)]
-        agent: AgentKind,
+        /// Search agent.
+        #[arg(long, value_enum, default_value_t = SearchAgentArg::MctsNn)]
+        agent: SearchAgentArg,
         /// Forward pass of mcts-nn.
         #[arg(long, value_enum, default_value_t = NetKind::I8)]
         net: NetKind,
@@ -193,6 +211,34 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Train the network by self-play — not in this build: needs `--features train`.
+    #[cfg(not(feature = "train"))]
+    #[command(disable_help_flag = true)]
+    Train {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        args: Vec<String>,
+    },
+    /// Draw the paper's figures — not in this build: needs `--features train,figures`.
+    #[cfg(not(all(feature = "figures", feature = "train")))]
+    #[command(disable_help_flag = true)]
+    Figures {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        args: Vec<String>,
+    },
+    /// Export a run's network to the weights folder — not in this build: needs `--features train`.
+    #[cfg(not(feature = "train"))]
+    #[command(disable_help_flag = true)]
+    Export {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        args: Vec<String>,
+    },
+    /// Choose a run's network on validation episodes — not in this build: needs `--features train`.
+    #[cfg(not(feature = "train"))]
+    #[command(disable_help_flag = true)]
+    Select {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        args: Vec<String>,
+    },
     /// Write deterministically initialised (untrained) weights for both cases, with int8
     /// calibration on recorded IDM/MOBIL states, and their manifest.
     InitWeights {
@@ -244,6 +290,12 @@ enum Command {
         /// Search iterations per decision (mcts, mcts-nn).
         #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
         iterations: u32,
+        /// What the search starts from (mcts, mcts-nn) [default: pf, the deployed configuration].
+        #[arg(long, value_enum)]
+        belief: Option<BeliefMode>,
+        /// Forward pass of mcts-nn [default: i8, the deployed path].
+        #[arg(long, value_enum)]
+        net: Option<NetKind>,
         /// Also draw the first run as SVG.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -270,7 +322,7 @@ enum Command {
         iterations: Option<u32>,
         /// What the search starts from (mcts, mcts-nn): the whole true state, the observation
         /// with true drivers, or the observation with the particle filter's drivers
-        /// [default: true-state].
+        /// [default: pf, the deployed configuration].
         #[arg(long, value_enum)]
         belief: Option<BeliefMode>,
         /// Forward pass of mcts-nn: int8 (the deployed path) or f32 [default: i8].
@@ -315,10 +367,64 @@ enum Command {
         /// Search iterations per decision (mcts, mcts-nn).
         #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
         iterations: u32,
+        /// What the search starts from (mcts, mcts-nn) [default: pf, the deployed configuration].
+        #[arg(long, value_enum)]
+        belief: Option<BeliefMode>,
+        /// Forward pass of mcts-nn [default: i8, the deployed path].
+        #[arg(long, value_enum)]
+        net: Option<NetKind>,
         /// Output SVG file.
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// The search options of `render` and `scenario`: the deployed configuration (particle filter,
+/// int8) unless the flags say otherwise; flags that do not apply to `agent` are refused.
+fn search_options(
+    agent: AgentKind,
+    iterations: u32,
+    belief: Option<BeliefMode>,
+    net: Option<NetKind>,
+) -> Result<AgentOptions, String> {
+    refuse_inapplicable(
+        agent,
+        &[
+            ("--belief", belief.is_some(), AgentKind::is_search),
+            ("--net", net.is_some(), |a| a == AgentKind::MctsNn),
+        ],
+    )?;
+    Ok(AgentOptions {
+        iterations,
+        belief: belief.unwrap_or(BeliefMode::Pf),
+        net: net.unwrap_or_default(),
+        ..AgentOptions::default()
+    })
+}
+
+/// One line saying what a search agent runs with.
+fn describe_search(agent: AgentKind, opts: &AgentOptions) -> String {
+    let net = match (agent, opts.net) {
+        (AgentKind::MctsNn, NetKind::I8) => ", int8 network",
+        (AgentKind::MctsNn, NetKind::F32) => ", f32 network",
+        _ => "",
+    };
+    format!(
+        "{}: n = {}, belief {}{net}",
+        agent.name(),
+        opts.iterations,
+        opts.belief.name()
+    )
+}
+
+/// The error of a subcommand whose feature this build lacks: how to get a build that has it.
+#[allow(dead_code)] // unused in a build with every feature
+fn not_built(command: &str, features: &str) -> String {
+    format!(
+        "`zerodrive {command}` is not in this build: it needs the `{features}` feature(s) — \
+         run `cargo run --release --features {features} -- {command} …` (candle/plotters take a \
+         few minutes to compile)"
+    )
 }
 
 /// Parses `--iterations`: 1 … [`Budget::MAX_ITERATIONS`], the most a search tree (65 535 nodes,
@@ -443,19 +549,18 @@ fn run_scenario(
     name: ScenarioKind,
     agent: AgentKind,
     seeds: std::ops::Range<u64>,
-    iterations: u32,
+    opts: &AgentOptions,
     out: Option<PathBuf>,
     json: bool,
 ) -> Result<(), String> {
     let sc = name.build().map_err(|e| e.to_string())?;
     let p = sc.model.params();
     let (mut runs, mut solved) = (Vec::new(), 0usize);
+    if !json && agent.is_search() {
+        println!("{}", describe_search(agent, opts));
+    }
     for seed in seeds.clone() {
-        let opts = AgentOptions {
-            iterations,
-            ..AgentOptions::default()
-        };
-        let mut a = agent.build_opts(&opts, sc.model.case())?;
+        let mut a = agent.build_opts(opts, sc.model.case())?;
         let o = sc.run(a.as_mut(), seed).map_err(|e| e.to_string())?;
         let r = &o.result;
         solved += o.solved as usize;
@@ -488,8 +593,18 @@ fn run_scenario(
         }
     }
     if json {
+        // Search settings only where they apply (a rule-based agent has no iterations).
+        let search = agent.is_search().then(|| {
+            serde_json::json!({
+                "iterations": opts.iterations, "belief": opts.belief.name(),
+                "net": (agent == AgentKind::MctsNn).then_some(match opts.net {
+                    NetKind::I8 => "i8",
+                    NetKind::F32 => "f32",
+                }),
+            })
+        });
         let v = serde_json::json!({
-            "scenario": name.name(), "agent": agent.name(), "iterations": iterations,
+            "scenario": name.name(), "agent": agent.name(), "search": search,
             "solved": solved, "runs": runs,
         });
         println!("{v}");
@@ -597,9 +712,7 @@ fn run(cli: Cli) -> Result<(), String> {
             nodes,
             out,
         } => {
-            if !agent.is_search() {
-                return Err("record needs a search agent (mcts-nn or mcts)".into());
-            }
+            let agent = AgentKind::from(agent);
             let header = zerodrive_sim::hil::log::LogHeader {
                 case: Case::from(case).name().into(),
                 agent: agent.name().into(),
@@ -716,6 +829,14 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         #[cfg(feature = "train")]
         Command::Train(a) => train(a),
+        #[cfg(not(feature = "train"))]
+        Command::Train { .. } => Err(not_built("train", "train")),
+        #[cfg(not(all(feature = "figures", feature = "train")))]
+        Command::Figures { .. } => Err(not_built("figures", "train,figures")),
+        #[cfg(not(feature = "train"))]
+        Command::Export { .. } => Err(not_built("export", "train")),
+        #[cfg(not(feature = "train"))]
+        Command::Select { .. } => Err(not_built("select", "train")),
         #[cfg(all(feature = "figures", feature = "train"))]
         Command::Figures { run, results, out } => {
             for f in zerodrive_sim::figures::make_figures(&run, &results, &out)? {
@@ -774,11 +895,14 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             runs,
             iterations,
+            belief,
+            net,
             out,
             json,
         } => {
             let end = seed.checked_add(runs).ok_or("--seed + --runs overflows")?;
-            run_scenario(name, agent, seed..end, iterations, out, json)
+            let opts = search_options(agent, iterations, belief, net)?;
+            run_scenario(name, agent, seed..end, &opts, out, json)
         }
         Command::Eval {
             case,
@@ -807,7 +931,7 @@ fn run(cli: Cli) -> Result<(), String> {
             )?;
             let (iterations, belief) = (
                 iterations.unwrap_or(DEFAULT_ITERATIONS),
-                belief.unwrap_or(BeliefMode::TrueState),
+                belief.unwrap_or(BeliefMode::Pf),
             );
             let model = GenerativeModel::paper(case.into());
             let opts = AgentOptions {
@@ -833,6 +957,16 @@ fn run(cli: Cli) -> Result<(), String> {
                     summary.nodes = Some(opts.nodes.name().to_string());
                 }
             }
+            if agent == AgentKind::MctsNn {
+                let kind = match opts.net {
+                    NetKind::I8 => "int8",
+                    NetKind::F32 => "f32",
+                };
+                summary.net = Some(match &opts.weights {
+                    Some(w) => format!("{kind}, weights {}", w.display()),
+                    None => format!("{kind}, the weights baked into the core"),
+                });
+            }
             if json {
                 println!(
                     "{}",
@@ -851,14 +985,16 @@ fn run(cli: Cli) -> Result<(), String> {
                 println!("{}", serde_json::to_string(&p).map_err(|e| e.to_string())?);
             } else {
                 println!(
-                    "{} − {} over {} episodes: {:+.3} ± {:.3} m/s (paired); faster in {} / {} episodes",
+                    "{} − {} over {} episodes: {:+.3} ± {:.3} m/s (paired); the first faster in {}, \
+                     slower in {}, equal in {} episodes",
                     a.display(),
                     b.display(),
                     p.episodes,
                     p.mean_speed_difference,
                     p.mean_speed_difference_stderr,
                     p.a_faster,
-                    p.b_faster
+                    p.b_faster,
+                    p.episodes - p.a_faster - p.b_faster
                 );
             }
             Ok(())
@@ -869,23 +1005,26 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             episode,
             iterations,
+            belief,
+            net,
             out,
         } => {
             let case: Case = case.into();
             let model = GenerativeModel::paper(case);
             let es = episode_seed(seed, episode);
             let (scene, drivers) = initial_state(case, model.params(), es);
-            let opts = AgentOptions {
-                iterations,
-                ..AgentOptions::default()
-            };
+            let opts = search_options(agent, iterations, belief, net)?;
             let mut a = agent.build_opts(&opts, case)?;
             let result = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)
                 .map_err(|e| e.to_string())?;
             let title = format!(
-                "{} case, agent {}, seed {seed}, episode {episode}: mean speed {:.2} m/s{}",
+                "{} case, {}, seed {seed}, episode {episode}: mean speed {:.2} m/s{}",
                 case.name(),
-                agent.name(),
+                if agent.is_search() {
+                    describe_search(agent, &opts)
+                } else {
+                    format!("agent {}", agent.name())
+                },
                 result.mean_speed(),
                 if case == Case::Exit {
                     if result.success {

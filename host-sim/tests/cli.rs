@@ -320,7 +320,11 @@ fn mcts_nn_runs_both_forward_passes_and_runtime_weights() {
             "{extra:?}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        String::from_utf8(out.stdout).unwrap()
+        // Everything but the line naming the network (which says where the weights came from).
+        let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let net = v["net"].take();
+        assert!(net.as_str().is_some_and(|n| n.contains("weights")), "{net}");
+        v.to_string()
     };
     // The baked f32 weights and the same file read at run time give the same episodes.
     assert_eq!(
@@ -527,4 +531,174 @@ fn empty_work_is_refused() {
         "no episode",
     );
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// M11: `eval`, `render` and `scenario` default to the deployed configuration (particle filter,
+/// int8) and say what they used; a rule-based scenario reports no search settings.
+#[test]
+fn search_commands_default_to_the_deployed_configuration_and_say_so() {
+    let out = zerodrive(&[
+        "eval",
+        "--case",
+        "exit",
+        "--agent",
+        "mcts-nn",
+        "--episodes",
+        "1",
+        "--iterations",
+        "10",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["belief"], "pf");
+    assert!(v["net"].as_str().unwrap().starts_with("int8"), "{v}");
+    let table = zerodrive(&[
+        "eval",
+        "--case",
+        "exit",
+        "--agent",
+        "mcts-nn",
+        "--episodes",
+        "1",
+        "--iterations",
+        "10",
+    ]);
+    let t = String::from_utf8_lossy(&table.stdout);
+    assert!(t.contains("belief pf") && t.contains("int8"), "{t}");
+
+    let sc = |agent: &str, extra: &[&str]| {
+        let mut args = vec![
+            "scenario",
+            "exit-special",
+            "--agent",
+            agent,
+            "--runs",
+            "1",
+            "--iterations",
+            "10",
+        ];
+        args.extend(extra);
+        args.push("--json");
+        let out = zerodrive(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let v = sc("mcts-nn", &[]);
+    assert_eq!(v["search"]["belief"], "pf");
+    assert_eq!(v["search"]["net"], "i8");
+    assert_eq!(v["search"]["iterations"], 10);
+    assert_eq!(
+        sc("mcts", &["--belief", "true-state"])["search"]["belief"],
+        "true-state"
+    );
+    assert!(sc("idm", &[])["search"].is_null(), "idm has no iterations");
+    refused(
+        &[
+            "scenario",
+            "exit-special",
+            "--agent",
+            "idm",
+            "--belief",
+            "pf",
+        ],
+        "--belief does not apply to agent idm",
+    );
+
+    let dir = std::env::temp_dir().join(format!("zerodrive-render-pf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("r.svg");
+    let out = zerodrive(&[
+        "render",
+        "--case",
+        "exit",
+        "--agent",
+        "mcts-nn",
+        "--iterations",
+        "10",
+        "--belief",
+        "omniscient",
+        "--net",
+        "f32",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        s.contains("belief omniscient") && s.contains("f32"),
+        "title names the settings"
+    );
+    refused(
+        &[
+            "render", "--case", "exit", "--agent", "exit-idm", "--net", "f32", "--out", "x.svg",
+        ],
+        "--net does not apply to agent exit-idm",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// M11: `record --agent` offers and accepts only the search agents; `compare` counts ties.
+#[test]
+fn record_accepts_only_search_agents_and_compare_counts_ties() {
+    let out = zerodrive(&[
+        "record", "--case", "exit", "--agent", "idm", "--out", "x.zdlog",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("mcts-nn") && err.contains("mcts") && !err.contains("exit-idm"),
+        "{err}"
+    );
+    let help = zerodrive(&["record", "--help"]);
+    let h = String::from_utf8_lossy(&help.stdout);
+    assert!(!h.contains("idm-mobil"), "{h}");
+
+    let dir = std::env::temp_dir().join(format!("zerodrive-ties-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let a = dir.join("a.json");
+    let out = zerodrive(&[
+        "eval",
+        "--case",
+        "exit",
+        "--agent",
+        "idm",
+        "--episodes",
+        "5",
+        "--json",
+    ]);
+    std::fs::write(&a, &out.stdout).unwrap();
+    let out = zerodrive(&["compare", a.to_str().unwrap(), a.to_str().unwrap()]);
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        s.contains("faster in 0, slower in 0, equal in 5 episodes"),
+        "{s}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// M11: a subcommand behind a feature exists in every build and says how to get it.
+#[cfg(not(feature = "train"))]
+#[test]
+fn feature_gated_subcommands_say_how_to_build_them() {
+    for (cmd, feature) in [
+        ("train", "train"),
+        ("select", "train"),
+        ("export", "train"),
+        ("figures", "train,figures"),
+    ] {
+        refused(&[cmd, "--case", "exit"], &format!("--features {feature}"));
+    }
 }
