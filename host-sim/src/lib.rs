@@ -5,7 +5,8 @@
 //! rendering, and the `zerodrive` command line.
 //!
 //! - [`episode`]: initial states of MODEL.md §3 and the episode runner.
-//! - [`agents`]: the [`agents::Agent`] trait and the agents (`idm`, `idm-mobil`, `exit-idm`).
+//! - [`agents`]: the [`agents::Agent`] trait and the agents: rule-based (`idm`, `idm-mobil`,
+//!   `exit-idm`) and the search agents (`mcts`, `mcts-nn`) around the core's `Controller`.
 //! - [`belief_run`]: the particle filter along an episode, and its estimation error.
 //! - [`demo`]: `zerodrive demo`, the deployed configuration against IDM/MOBIL in a minute.
 //! - [`budget`]: `zerodrive budget`, decision timing through the core's `Clock`.

@@ -1,8 +1,10 @@
 //! Agents: what drives the ego in an episode.
 //!
-//! An [`Agent`] sees the state (for now the true physical state and, for the rule-based agents
-//! that need them, the drivers; the belief-based path arrives with the particle filter) and the
-//! set of unpruned actions, and returns one of those actions. The runner refuses any other.
+//! An [`Agent`] sees the true state, the true drivers and the set of unpruned actions, and
+//! returns one of those actions (the runner refuses any other). What it *uses* is its own
+//! business: the rule-based agents read the state (and `exit-idm`/`idm-mobil` their own normal
+//! driver); the search agents see only what the sensor reports and, with `--belief pf`, infer the
+//! drivers with the particle filter ([`BeliefMode`]).
 
 mod rule_based;
 mod search;

@@ -13,9 +13,8 @@
 //!
 //! Evaluators: standard MCTS uses the [`UniformEvaluator`] (UCT ignores the prior, and leaf values
 //! come from rollouts); MCTS/NN uses the network — int8 (the deployed path) or f32, with the
-//! weights baked into the core or read from a file at run time. While `weights/manifest.json`
-//! says `untrained`, those weights are the deterministic initialisation, so `mcts-nn` numbers
-//! say nothing yet about the trained agent.
+//! weights baked into the core or read from a file at run time (`weights/manifest.json` says which
+//! training run and snapshot each shipped file comes from).
 
 use zerodrive_core::action::Action;
 use zerodrive_core::belief::PaperFilter;
