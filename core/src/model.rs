@@ -182,6 +182,22 @@ impl GenerativeModel {
         self.surrounding_lane_changes(scene, drivers, &order);
         self.longitudinal(scene, drivers, &order, rng);
 
+        let (reward, terminal) = self.reward(scene, lane_change_started);
+        scene.terminal = terminal;
+        Transition {
+            reward,
+            terminal,
+            ego_collision: scene.ego_collides(p),
+            lane_change_started,
+        }
+    }
+
+    /// Step 6, the reward `R(s, a, s')` of the step that reached `scene` (paper Sect. "Reward
+    /// model"), and whether `scene` is terminal: `1 − |v_ego − v_des|/v_des`, plus `c_lc` if the
+    /// ego initiated or reversed a lane change; in the exit case, reaching `x_exit` is terminal and
+    /// adds `r_term = γ/(1−γ)` if the ego is centred in lane 0 (else 0).
+    pub fn reward(&self, scene: &Scene, lane_change_started: bool) -> (f32, bool) {
+        let p = &self.params;
         let v = scene.ego.v;
         let mut reward = 1.0 - libm::fabsf(v - p.v_des) / p.v_des;
         if lane_change_started {
@@ -194,13 +210,7 @@ impl GenerativeModel {
                 reward += p.exit_reward();
             }
         }
-        scene.terminal = terminal;
-        Transition {
-            reward,
-            terminal,
-            ego_collision: scene.ego_collides(p),
-            lane_change_started,
-        }
+        (reward, terminal)
     }
 
     /// Step 1: the ego's action. Returns whether a lane change was initiated or reversed.

@@ -427,8 +427,9 @@ fn not_built(command: &str, features: &str) -> String {
     )
 }
 
-/// Parses `--iterations`: 1 … [`Budget::MAX_ITERATIONS`], the most a search tree (65 535 nodes,
-/// `u16` links) can use — anything larger would only allocate memory the tree cannot address.
+/// Parses `--iterations`: 1 …
+/// [`Budget::MAX_ITERATIONS`](zerodrive_core::search::Budget::MAX_ITERATIONS), the most a search
+/// tree (65 535 nodes, `u16` links) can use — anything larger would only allocate memory the tree cannot address.
 fn parse_iterations(s: &str) -> Result<u32, String> {
     let max = zerodrive_core::search::Budget::MAX_ITERATIONS;
     match s.parse::<u64>() {

@@ -171,6 +171,33 @@ pub fn mask_prior(prior: &[f32; Action::COUNT], legal: ActionMask) -> [f32; Acti
     out
 }
 
+/// PUCT, Eq. (4): `Q(s,a)/Q_max + c_puct·P(s,a)·√(Σ_b N(s,b) + 1)/(N(s,a) + 1)`, with
+/// `total = Σ_b N(s,b)` and `n = N(s,a)`.
+#[inline]
+pub fn puct_score(q: f32, q_max: f32, c_puct: f32, prior: f32, total: f32, n: f32) -> f32 {
+    q / q_max + c_puct * prior * libm::sqrtf(total + 1.0) / (n + 1.0)
+}
+
+/// UCT of standard MCTS, as implemented: `Q(s,a)/Q_max + c_uct·√(ln N(s)/N(s,a))`, and `+∞` for
+/// an untried action (tried first). The paper's Eq. (2) uses raw `Q` (docs/MODEL.md §7).
+#[inline]
+pub fn uct_score(q: f32, q_max: f32, c_uct: f32, total: f32, n: f32) -> f32 {
+    if n > 0.0 {
+        q / q_max + c_uct * libm::sqrtf(libm::logf(total) / n)
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// Progressive widening (paper Sect. "Monte Carlo tree search", Algorithm 1): `(s, a)` with
+/// `children = |C(s,a)|` and `visits = N(s,a)` gets a new child iff `|C(s,a)| ≤ k·N(s,a)^α`.
+#[inline]
+pub fn progressive_widening_allows(children: usize, visits: u16, config: &SearchConfig) -> bool {
+    children as f32
+        <= config.progressive_widening_k
+            * libm::powf(visits as f32, config.progressive_widening_alpha)
+}
+
 /// Discounted return of a rollout from `state` with the problem's default policy.
 fn rollout<P: Problem>(problem: &P, state: &P::State, steps: u32, rng: &mut Rng) -> f32 {
     let mut s = state.clone();
@@ -292,15 +319,15 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
             let k = a.index();
             let n = node.visits[k] as f32;
             let score = match config.selection {
-                Selection::Puct { c_puct } => {
-                    node.q[k] / q_max
-                        + c_puct * St::load_prior(node.prior[k]) * libm::sqrtf(total + 1.0)
-                            / (n + 1.0)
-                }
-                Selection::Uct { c_uct } if n > 0.0 => {
-                    node.q[k] / q_max + c_uct * libm::sqrtf(libm::logf(total) / n)
-                }
-                Selection::Uct { .. } => f32::INFINITY,
+                Selection::Puct { c_puct } => puct_score(
+                    node.q[k],
+                    q_max,
+                    c_puct,
+                    St::load_prior(node.prior[k]),
+                    total,
+                    n,
+                ),
+                Selection::Uct { c_uct } => uct_score(node.q[k], q_max, c_uct, total, n),
             };
             // Strictly greater: ties go to the lowest action index, deterministically.
             if best.is_none_or(|(_, s)| score > s) {
@@ -351,9 +378,7 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
             };
             let n_sa = node.visits[a.index()];
             let count = self.child_count(current, a);
-            let widen = count as f32
-                <= config.progressive_widening_k
-                    * libm::powf(n_sa as f32, config.progressive_widening_alpha);
+            let widen = progressive_widening_allows(count, n_sa, config);
             path[len] = (current, a);
             len += 1;
             if widen && !self.is_full() {

@@ -623,7 +623,7 @@ fn export(
 ///
 /// `snapshot: None` copies the run's last network. `Some(samples)` copies the snapshot taken at
 /// that evaluation instead, with its int8 ranges widened to include the recorded IDM/MOBIL states
-/// ([`calibration`]; snapshots written before that rule have replay-memory ranges only, and the
+/// (`calibration`; snapshots written before that rule have replay-memory ranges only, and the
 /// union makes them equal to what the rule gives); the manifest then records that snapshot's
 /// samples, wall time and evaluation rows, and the run's `selection.json` when it chose it.
 pub fn export_to_weights(

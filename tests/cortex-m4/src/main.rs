@@ -32,7 +32,9 @@ use zerodrive_core::network::Features;
 use zerodrive_core::network::baked;
 use zerodrive_core::observation::{Observation, ObservedVehicle};
 use zerodrive_core::search::{Budget, Decision, NoClock};
-use zerodrive_core::{AccState, Error, GenerativeModel, VehicleState};
+use zerodrive_core::params::DriverParams;
+use zerodrive_core::scene::Drivers;
+use zerodrive_core::{AccState, Action, Error, GenerativeModel, Rng, VehicleState};
 
 use clock::Counter;
 
@@ -333,6 +335,31 @@ fn main() -> ! {
                 scene.others.len(),
                 (t1 - t0) / REPEATS,
                 (f1 - f0) / REPEATS
+            );
+            // One step of the generative model on the same scene with normal drivers (what
+            // an expansion costs besides the network), minus the scene copy it starts from.
+            let mut drivers = Drivers::default();
+            for _ in 0..scene.others.len() {
+                let _ = drivers.others.push(DriverParams::NORMAL);
+            }
+            let mut rng = Rng::from_seed(3);
+            let g0 = counter.now();
+            for _ in 0..REPEATS {
+                let mut s = core::hint::black_box(&scene).clone();
+                let t = model.step_unchecked(&mut s, &drivers, Action::Keep, &mut rng);
+                sink += t.reward + s.ego.x;
+            }
+            let g1 = counter.now();
+            for _ in 0..REPEATS {
+                let s = core::hint::black_box(&scene).clone();
+                sink += core::hint::black_box(&s).ego.x;
+            }
+            let g2 = counter.now();
+            core::hint::black_box(sink);
+            hprintln!(
+                "one G step, {} cars: {} instructions",
+                scene.others.len(),
+                ((g1 - g0).saturating_sub(g2 - g1)) / REPEATS
             );
         }
     }
