@@ -151,6 +151,10 @@ pub struct BudgetReport {
     pub iterations_fit_worst_decision: u64,
     /// The slowest step per scene class.
     pub classes: Vec<ClassWorst>,
+    /// Recorded decisions timed.
+    pub recorded_scenes: usize,
+    /// Constructed worst-case drives timed.
+    pub constructed_scenes: usize,
 }
 
 /// Options of a budget run.
@@ -166,6 +170,8 @@ pub struct BudgetOptions {
     pub margin: f64,
     /// Iterations per decision.
     pub iterations: u32,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
 }
 
 fn time_case(
@@ -247,23 +253,34 @@ pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
     let model = GenerativeModel::paper(opts.case);
     let p = *model.params();
     let mut cases = constructed(opts.case);
-    // About one recorded decision per 10 steps of an IDM/MOBIL episode.
+    let constructed_scenes = cases.len();
+    // One recorded decision every 10 steps of IDM/MOBIL episodes: as many episodes as it takes
+    // to give `scenes` of them (an exit episode ends before its 200 steps, so the count per
+    // episode is not known in advance).
     let per_episode = (p.episode_steps as usize / 10).max(1);
-    let episodes = opts.scenes.div_ceil(per_episode) as u64;
-    cases.extend(
-        recorded(opts.case, episodes, 10)
-            .into_iter()
-            .take(opts.scenes),
-    );
+    let mut episodes = opts.scenes.div_ceil(per_episode).max(1) as u64;
+    let mut scenes = recorded(opts.case, episodes, 10);
+    while scenes.len() < opts.scenes && episodes < 64 * opts.scenes as u64 {
+        episodes *= 2;
+        scenes = recorded(opts.case, episodes, 10);
+    }
+    scenes.truncate(opts.scenes);
+    let recorded_scenes = scenes.len();
+    cases.extend(scenes);
     let mut s = Samples::default();
     // The deployed unit with the case's baked network: what an ECU would time.
     let network = match opts.net {
         NetKind::I8 => EvaluatorKind::BakedI8,
         NetKind::F32 => EvaluatorKind::BakedF32,
     };
+    // Single-threaded on purpose (one core, as on the ECU); the bar is on stderr.
+    let bar = crate::eval::progress_bar(cases.len() as u64, "scenes", opts.progress);
+    bar.set_message("timing ");
     for c in &cases {
         time_case(c, &model, opts.iterations, network, &mut s)?;
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     let dt_us = p.dt as f64 * 1e6;
     let iteration = Spread::of(&s.iteration);
     let belief = Spread::of(&s.belief);
@@ -295,6 +312,8 @@ pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
         iterations_fit_max: fit(iteration.max),
         iterations_fit_worst_decision: fit(Spread::of(&s.search).max / opts.iterations as f64),
         classes: s.classes,
+        recorded_scenes,
+        constructed_scenes,
     })
 }
 
@@ -308,12 +327,15 @@ impl BudgetReport {
             )
         };
         let mut t = format!(
-            "{} case, {} network, n = {}, margin {:.0} %, step {:.2} s\n",
+            "{} case, {} network, n = {}, margin {:.0} %, step {:.2} s; {} recorded decisions \
+             and {} constructed worst cases\n",
             self.case,
             self.net,
             self.iterations,
             self.margin * 100.0,
-            self.dt_s
+            self.dt_s,
+            self.recorded_scenes,
+            self.constructed_scenes
         );
         t += &format!(
             "  {:<22} {:>10} {:>10} {:>10} {:>7}\n",
@@ -329,11 +351,14 @@ impl BudgetReport {
             f.median, f.p99, f.max
         );
         t += &format!(
-            "  iterations that fit at {:.0} % margin: {} (p99 iteration), {} (max iteration), {} (mean iteration of the slowest decision)\n",
+            "  iterations that fit at {:.0} % margin: {} — size a budget by this one (the mean \
+             iteration of the slowest decision); {} with the p99 iteration, {} with the slowest \
+             single iteration (on a host that one includes the OS's interruptions: only \
+             meaningful on a target)\n",
             self.margin * 100.0,
+            self.iterations_fit_worst_decision,
             self.iterations_fit_p99,
-            self.iterations_fit_max,
-            self.iterations_fit_worst_decision
+            self.iterations_fit_max
         );
         for c in &self.classes {
             t += &format!(

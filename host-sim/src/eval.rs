@@ -3,7 +3,7 @@
 //! Episodes run in parallel with rayon; results are gathered in episode order and reduced
 //! sequentially, so the summary is bit-identical for the same seed whatever the thread count.
 
-use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
+use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use zerodrive_core::action::Action;
@@ -161,6 +161,24 @@ pub fn summarise(
     }
 }
 
+/// The progress bar of the commands that take a while: on stderr (never mixed into stdout),
+/// counting finished `unit`s; hidden unless `show`.
+pub fn progress_bar(len: u64, unit: &str, show: bool) -> ProgressBar {
+    let bar = if show {
+        ProgressBar::new(len)
+    } else {
+        ProgressBar::hidden()
+    };
+    let template =
+        format!("{{msg}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{elapsed}} (eta {{eta}})");
+    bar.set_style(
+        ProgressStyle::with_template(&template)
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
 /// Runs episodes `0..episodes` of seed `seed`, each with a fresh agent from `make_agent`, in
 /// parallel; results come back in episode order. `progress` shows a bar on stderr.
 pub fn run_episodes<F>(
@@ -173,25 +191,17 @@ pub fn run_episodes<F>(
 where
     F: Fn() -> Box<dyn Agent> + Sync,
 {
-    let bar = if progress {
-        ProgressBar::new(episodes as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{msg} [{bar:30}] {pos}/{len} episodes, {elapsed} (eta {eta})",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
+    let bar = progress_bar(episodes as u64, "episodes", progress);
     bar.set_message(format!("{} ", model.case().name()));
+    // The bar counts finished episodes (counting them as rayon hands them out would show
+    // "2/6" at once with two workers).
     let out = (0..episodes as u64)
         .into_par_iter()
-        .progress_with(bar.clone())
         .map(|i| {
             let mut agent = make_agent();
-            run_episode(model, agent.as_mut(), episode_seed(seed, i), false)
+            let r = run_episode(model, agent.as_mut(), episode_seed(seed, i), false);
+            bar.inc(1);
+            r
         })
         .collect::<Result<Vec<_>, _>>();
     bar.finish_and_clear();

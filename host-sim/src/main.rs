@@ -17,7 +17,12 @@ use zerodrive_sim::seeds::episode_seed;
 
 /// Tactical decisions for an automated truck on a highway (MCTS/NN, Hoel et al.).
 #[derive(Parser)]
-#[command(name = "zerodrive", version, about)]
+#[command(
+    name = "zerodrive",
+    version,
+    about,
+    after_help = "Examples:\n  zerodrive demo                                   # the main job, shipped defaults\n  zerodrive eval --case exit --agent mcts-nn       # 100 evaluation episodes, deployed configuration\n  zerodrive help eval                              # every subcommand has an example"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -63,6 +68,10 @@ impl From<CaseArg> for Case {
 enum Command {
     /// Record drives of the deployed planner (sensor view + particle filter) to a .zdlog file:
     /// every step's observation, decision, iterations and timing.
+    #[command(
+        display_order = 6,
+        after_help = "Example: zerodrive record --case exit --episodes 1 --out drive.zdlog"
+    )]
     Record {
         /// Test case.
         #[arg(long, value_enum)]
@@ -90,9 +99,17 @@ enum Command {
         out: PathBuf,
     },
     /// Run the planner as an ECU process: framed requests on stdin, framed responses on stdout.
+    #[command(
+        display_order = 8,
+        after_help = "Example: zerodrive ecu < requests.bin > responses.bin"
+    )]
     Ecu,
     /// Replay a .zdlog against the planner (in process or in an `ecu` child process), check every
     /// decision is bit-identical, and report per-frame latency.
+    #[command(
+        display_order = 7,
+        after_help = "Example: zerodrive replay drive.zdlog --via ecu"
+    )]
     Replay {
         /// The log.
         log: PathBuf,
@@ -105,6 +122,10 @@ enum Command {
     },
     /// Time belief update and search per iteration and per step on recorded and worst-case
     /// scenes; report how many iterations fit into the 0.75 s step at a margin.
+    #[command(
+        display_order = 9,
+        after_help = "Example: zerodrive budget --case exit --scenes 40"
+    )]
     Budget {
         /// Test case.
         #[arg(long, value_enum, default_value_t = CaseArg::Exit)]
@@ -128,6 +149,7 @@ enum Command {
     },
     /// Planner RAM at the paper's parameters, network flash, and the measured stack of one
     /// worst-case decision.
+    #[command(display_order = 10, after_help = "Example: zerodrive footprint")]
     Footprint {
         /// Skip the stack measurement.
         #[arg(long)]
@@ -141,6 +163,10 @@ enum Command {
     },
     /// The main job: MCTS/NN on the shipped int8 weights with the particle filter against
     /// IDM/MOBIL on a few exit-case episodes and the exit-special scenario, plus one SVG.
+    #[command(
+        display_order = 0,
+        after_help = "Example: zerodrive demo --episodes 10"
+    )]
     Demo {
         /// Exit-case evaluation episodes (the first of seed 1).
         #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
@@ -157,10 +183,18 @@ enum Command {
     },
     /// Train the network by self-play (Algorithm 2); resumable, with checkpoints and CSV logs.
     #[cfg(feature = "train")]
+    #[command(
+        display_order = 11,
+        after_help = "Example: cargo run --release --features train -- train --case exit --out runs/exit"
+    )]
     Train(TrainArgs),
     /// Draw the paper's figures (SVG, and PNG when a font is found) from training runs and the
     /// evaluation results.
     #[cfg(all(feature = "figures", feature = "train"))]
+    #[command(
+        display_order = 14,
+        after_help = "Example: cargo run --release --features train,figures -- figures --run runs/exit --run runs/continuous"
+    )]
     Figures {
         /// Run folders of `zerodrive train` (one per case).
         #[arg(long, required = true)]
@@ -175,6 +209,10 @@ enum Command {
     /// Copy a finished run's network into the weights folder and record its provenance in the
     /// manifest (the next build bakes it into the core).
     #[cfg(feature = "train")]
+    #[command(
+        display_order = 13,
+        after_help = "Example: cargo run --release --features train -- export --run runs/exit"
+    )]
     Export {
         /// The run folder (`zerodrive train --out`).
         #[arg(long)]
@@ -191,6 +229,10 @@ enum Command {
     /// choose the best: exit success then reward per step, or reward per step (continuous).
     /// Writes `<run>/selection.json`, which `export --snapshot` records in the manifest.
     #[cfg(feature = "train")]
+    #[command(
+        display_order = 12,
+        after_help = "Example: cargo run --release --features train -- select --run runs/exit"
+    )]
     Select {
         /// The run folder (`zerodrive train --out`), finished.
         #[arg(long)]
@@ -214,6 +256,10 @@ enum Command {
     /// Train the network by self-play — not in this build: needs `--features train`.
     #[cfg(not(feature = "train"))]
     #[command(disable_help_flag = true)]
+    #[command(
+        display_order = 11,
+        after_help = "Example: cargo run --release --features train -- train --case exit --out runs/exit"
+    )]
     Train {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
         args: Vec<String>,
@@ -221,6 +267,10 @@ enum Command {
     /// Draw the paper's figures — not in this build: needs `--features train,figures`.
     #[cfg(not(all(feature = "figures", feature = "train")))]
     #[command(disable_help_flag = true)]
+    #[command(
+        display_order = 14,
+        after_help = "Example: cargo run --release --features train,figures -- figures --run runs/exit --run runs/continuous"
+    )]
     Figures {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
         args: Vec<String>,
@@ -228,6 +278,10 @@ enum Command {
     /// Export a run's network to the weights folder — not in this build: needs `--features train`.
     #[cfg(not(feature = "train"))]
     #[command(disable_help_flag = true)]
+    #[command(
+        display_order = 13,
+        after_help = "Example: cargo run --release --features train -- export --run runs/exit"
+    )]
     Export {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
         args: Vec<String>,
@@ -235,12 +289,20 @@ enum Command {
     /// Choose a run's network on validation episodes — not in this build: needs `--features train`.
     #[cfg(not(feature = "train"))]
     #[command(disable_help_flag = true)]
+    #[command(
+        display_order = 12,
+        after_help = "Example: cargo run --release --features train -- select --run runs/exit"
+    )]
     Select {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
         args: Vec<String>,
     },
     /// Write deterministically initialised (untrained) weights for both cases, with int8
     /// calibration on recorded IDM/MOBIL states, and their manifest.
+    #[command(
+        display_order = 15,
+        after_help = "Example: zerodrive init-weights --out weights"
+    )]
     InitWeights {
         /// Output folder.
         #[arg(long, default_value = "weights")]
@@ -253,6 +315,10 @@ enum Command {
         calibration_episodes: u64,
     },
     /// Run the particle filter along one episode and report its estimation error over time.
+    #[command(
+        display_order = 5,
+        after_help = "Example: zerodrive belief --case continuous --episode 0 --out belief.svg"
+    )]
     Belief {
         /// Test case.
         #[arg(long, value_enum)]
@@ -274,6 +340,10 @@ enum Command {
         json: bool,
     },
     /// Run one of the paper's hand-built situations with an agent.
+    #[command(
+        display_order = 4,
+        after_help = "Example: zerodrive scenario exit-special --agent mcts-nn --runs 4"
+    )]
     Scenario {
         /// Which scenario.
         #[arg(value_enum)]
@@ -304,6 +374,10 @@ enum Command {
         json: bool,
     },
     /// Evaluate an agent on the fixed seeded episodes.
+    #[command(
+        display_order = 1,
+        after_help = "Example: zerodrive eval --case exit --agent mcts-nn --json > exit.json"
+    )]
     Eval {
         /// Test case.
         #[arg(long, value_enum)]
@@ -341,6 +415,10 @@ enum Command {
     },
     /// Compare two `eval --json` results of the same episodes episode by episode: the paired mean
     /// speed difference (a − b) with its standard error.
+    #[command(
+        display_order = 2,
+        after_help = "Example: zerodrive compare exit-a.json exit-b.json"
+    )]
     Compare {
         /// First evaluation (JSON of `eval --json`).
         a: PathBuf,
@@ -351,6 +429,10 @@ enum Command {
         json: bool,
     },
     /// Draw one episode (initial state, final state, ego trace) as SVG.
+    #[command(
+        display_order = 3,
+        after_help = "Example: zerodrive render --case exit --agent mcts-nn --episode 0 --out exit0.svg"
+    )]
     Render {
         /// Test case.
         #[arg(long, value_enum)]
@@ -560,20 +642,25 @@ fn run_scenario(
     if !json && agent.is_search() {
         println!("{}", describe_search(agent, opts));
     }
+    let bar = zerodrive_sim::eval::progress_bar(seeds.end - seeds.start, "runs", true);
+    bar.set_message(format!("{} ", name.name()));
     for seed in seeds.clone() {
         let mut a = agent.build_opts(opts, sc.model.case())?;
         let o = sc.run(a.as_mut(), seed).map_err(|e| e.to_string())?;
         let r = &o.result;
         solved += o.solved as usize;
+        bar.inc(1);
         if !json {
-            println!(
-                "  seed {seed}: {} after {:.2} s; ego ends in lane {} at x = {:.1} m, mean speed {:.2} m/s",
-                if o.solved { "solved" } else { "not solved" },
-                r.duration_s(p),
-                r.final_scene.ego.y(),
-                r.final_scene.ego.x,
-                r.mean_speed()
-            );
+            bar.suspend(|| {
+                println!(
+                    "  seed {seed}: {} after {:.2} s; ego ends in lane {} at x = {:.1} m, mean speed {:.2} m/s",
+                    if o.solved { "solved" } else { "not solved" },
+                    r.duration_s(p),
+                    r.final_scene.ego.y(),
+                    r.final_scene.ego.x,
+                    r.mean_speed()
+                )
+            });
         }
         runs.push(serde_json::json!({
             "seed": seed, "solved": o.solved, "time_s": r.duration_s(p),
@@ -590,9 +677,10 @@ fn run_scenario(
             let svg = episode_svg(sc.model.case(), p, &sc.scene, &sc.drivers, r, &title);
             std::fs::write(path, svg)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-            eprintln!("wrote {}", path.display());
+            bar.suspend(|| eprintln!("wrote {}", path.display()));
         }
     }
+    bar.finish_and_clear();
     if json {
         // Search settings only where they apply (a rule-based agent has no iterations).
         let search = agent.is_search().then(|| {
@@ -728,7 +816,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 frames: None, // counted by `record`
                 nodes: nodes.name().into(),
             };
-            let n = zerodrive_sim::hil::record(&header, &out)?;
+            let n = zerodrive_sim::hil::record_with_progress(&header, &out, true)?;
             eprintln!("wrote {} ({n} frames)", out.display());
             Ok(())
         }
@@ -787,6 +875,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 net,
                 margin,
                 iterations,
+                progress: true,
             };
             let r = zerodrive_sim::budget::run(&opts)?;
             if json {

@@ -702,3 +702,34 @@ fn feature_gated_subcommands_say_how_to_build_them() {
         refused(&[cmd, "--case", "exit"], &format!("--features {feature}"));
     }
 }
+
+/// M11: every subcommand's help ends with an example, and `demo` is listed first.
+#[test]
+fn help_has_examples_and_lists_demo_first() {
+    let top = zerodrive(&["--help"]);
+    let t = String::from_utf8_lossy(&top.stdout);
+    let first = t
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .nth(1)
+        .unwrap_or_default();
+    assert!(first.trim_start().starts_with("demo"), "{t}");
+    for cmd in [
+        "demo",
+        "eval",
+        "compare",
+        "render",
+        "scenario",
+        "belief",
+        "record",
+        "replay",
+        "ecu",
+        "budget",
+        "footprint",
+        "init-weights",
+    ] {
+        let h = zerodrive(&["help", cmd]);
+        let h = String::from_utf8_lossy(&h.stdout);
+        assert!(h.contains("Example: zerodrive"), "{cmd}: {h}");
+    }
+}

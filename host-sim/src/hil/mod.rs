@@ -85,6 +85,15 @@ impl Agent for Recorder {
 /// Records `header.episodes` episodes of `header.seed` with the planner `header` describes and
 /// writes them to `out`; returns the number of frames.
 pub fn record(header: &LogHeader, out: &Path) -> Result<usize, String> {
+    record_with_progress(header, out, false)
+}
+
+/// [`record`], with a progress bar over the episodes on stderr when `progress`.
+pub fn record_with_progress(
+    header: &LogHeader,
+    out: &Path,
+    progress: bool,
+) -> Result<usize, String> {
     if header.episodes == 0 {
         return Err("--episodes must be at least 1: a log of no episode checks nothing".into());
     }
@@ -100,11 +109,15 @@ pub fn record(header: &LogHeader, out: &Path) -> Result<usize, String> {
         step: 0,
         seed: 0,
     };
+    let bar = crate::eval::progress_bar(header.episodes, "episodes", progress);
+    bar.set_message("recording ");
     for e in 0..header.episodes {
         rec.episode = e;
         run_episode(&model, &mut rec, episode_seed(header.seed, e), false)
             .map_err(|err| err.to_string())?;
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     let file =
         std::fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut w = BufWriter::new(file);
