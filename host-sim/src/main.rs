@@ -668,10 +668,14 @@ fn run_scenario(
             "mean_speed": r.mean_speed(), "collision": r.ego_collision,
         }));
         if let (Some(path), true) = (&out, seed == seeds.start) {
+            let who = if agent.is_search() {
+                describe_search(agent, opts)
+            } else {
+                format!("agent {}", agent.name())
+            };
             let title = format!(
-                "scenario {}, agent {}, seed {seed}: {}",
+                "scenario {}, {who}, seed {seed}: {}",
                 name.name(),
-                agent.name(),
                 if o.solved { "solved" } else { "not solved" }
             );
             let svg = episode_svg(sc.model.case(), p, &sc.scene, &sc.drivers, r, &title);
