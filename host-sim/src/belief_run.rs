@@ -30,6 +30,9 @@ pub struct BeliefTrace {
     pub mean_abs_error_by_age: Vec<[f64; DriverParams::COUNT]>,
     /// By track age: how many vehicles reached that age.
     pub vehicles_by_age: Vec<usize>,
+    /// By track age, per parameter: the 25 %, 50 % and 75 % quantiles over vehicles of the
+    /// absolute normalised error (the spread the figure draws).
+    pub abs_error_quartiles_by_age: Vec<[[f64; 3]; DriverParams::COUNT]>,
     /// Tracks reseeded because every weight vanished.
     pub reseeds: u32,
 }
@@ -63,8 +66,11 @@ pub fn run_belief_episode(
         tracks_by_step: Vec::new(),
         mean_abs_error_by_age: Vec::new(),
         vehicles_by_age: Vec::new(),
+        abs_error_quartiles_by_age: Vec::new(),
         reseeds: 0,
     };
+    // Every vehicle's error at every age, for the quantiles.
+    let mut samples_by_age: Vec<Vec<[f64; DriverParams::COUNT]>> = Vec::new();
     for _ in 0..model.params().episode_steps {
         let obs = sensor::observe(&scene, model.params());
         filter.observe(&obs, model)?;
@@ -89,6 +95,10 @@ pub fn run_belief_episode(
                 trace.mean_abs_error_by_age[age][j] += err[j];
             }
             trace.vehicles_by_age[age] += 1;
+            if samples_by_age.len() <= age {
+                samples_by_age.resize(age + 1, Vec::new());
+            }
+            samples_by_age[age].push(err);
             n += 1;
         }
         trace
@@ -117,89 +127,145 @@ pub fn run_belief_episode(
     {
         sums.iter_mut().for_each(|s| *s /= count.max(1) as f64);
     }
+    trace.abs_error_quartiles_by_age = samples_by_age
+        .iter()
+        .map(|errs| core::array::from_fn(|j| quartiles(errs.iter().map(|e| e[j]).collect())))
+        .collect();
     trace.reseeds = filter.reseed_count();
     Ok(trace)
 }
 
-/// An SVG line chart of the per-step RMSE of every parameter.
+/// The 25 %, 50 % and 75 % quantiles (linear interpolation) of `xs`; zeros if empty.
+fn quartiles(mut xs: Vec<f64>) -> [f64; 3] {
+    if xs.is_empty() {
+        return [0.0; 3];
+    }
+    xs.sort_by(f64::total_cmp);
+    let at = |q: f64| {
+        let pos = q * (xs.len() - 1) as f64;
+        let (i, f) = (pos.floor() as usize, pos.fract());
+        let next = xs.get(i + 1).copied().unwrap_or(xs[i]);
+        xs[i] + f * (next - xs[i])
+    };
+    [at(0.25), at(0.5), at(0.75)]
+}
+
+/// The error of a guess drawn from the prior (uniform on the range) against a true driver
+/// also drawn from it: `E|U − V| = 1/3` of the range.
+pub const PRIOR_GUESS_ERROR: f64 = 1.0 / 3.0;
+
+/// The figure of a belief run: for each of the eight parameters, the absolute normalised error
+/// of the most likely particle against the time since the vehicle was first seen — the median
+/// over vehicles, the 25–75 % band, and the prior guess's 1/3 for reference. Ages with fewer than
+/// `MIN_VEHICLES` vehicles are left out (their spread says little).
 pub fn error_svg(trace: &BeliefTrace, dt: f32, title: &str) -> String {
     use std::fmt::Write;
-    let (w, h, left, top) = (760.0, 380.0, 60.0, 40.0);
-    let (pw, ph) = (w - left - 150.0, h - top - 50.0);
-    let steps = trace.rmse_by_step.len().max(2);
+    const MIN_VEHICLES: usize = 5;
+    let ages = trace
+        .vehicles_by_age
+        .iter()
+        .take_while(|&&n| n >= MIN_VEHICLES)
+        .count()
+        .max(2);
+    let (cols, rows) = (4usize, 2usize);
+    let (pw, ph, gap_x, gap_y, left, top) = (190.0, 130.0, 40.0, 62.0, 56.0, 66.0);
+    let w = left + cols as f64 * (pw + gap_x);
+    let h = top + rows as f64 * (ph + gap_y) + 20.0;
     let y_max = 0.6;
-    let sx = |k: usize| left + k as f64 / (steps - 1) as f64 * pw;
-    let sy = |e: f64| top + ph - (e.min(y_max) / y_max) * ph;
-    let colours = [
-        "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
-    ];
+    let t_end = (ages - 1) as f64 * dt as f64;
+    let t_step = [5.0, 10.0, 20.0, 30.0, 60.0, 120.0]
+        .into_iter()
+        .find(|s| t_end / s <= 5.0)
+        .unwrap_or(300.0);
     let mut svg = String::new();
     let _ = writeln!(
         svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" font-family="sans-serif" font-size="11">"#
     );
     let _ = writeln!(svg, r#"<rect width="100%" height="100%" fill="white"/>"#);
     let _ = writeln!(
         svg,
-        r#"<text x="{left}" y="20" font-size="14">{title}</text>"#
+        r#"<text x="{left}" y="18" font-size="14">{title}</text>"#
     );
     let _ = writeln!(
         svg,
-        r#"<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
-    );
-    for k in 0..=6 {
-        let e = k as f64 * 0.1;
-        let _ = writeln!(
-            svg,
-            r#"<text x="{}" y="{}" text-anchor="end">{e:.1}</text>"#,
-            left - 6.0,
-            sy(e) + 4.0
-        );
-    }
-    let t_end = (steps - 1) as f64 * dt as f64;
-    for k in 0..=5 {
-        let t = t_end * k as f64 / 5.0;
-        let x = left + pw * k as f64 / 5.0;
-        let _ = writeln!(
-            svg,
-            r#"<text x="{x}" y="{}" text-anchor="middle">{t:.0}</text>"#,
-            top + ph + 16.0
-        );
-    }
-    let _ = writeln!(
-        svg,
-        r#"<text x="{}" y="{}" text-anchor="middle">time (s)</text>"#,
-        left + pw / 2.0,
-        top + ph + 34.0
+        r#"<text x="{left}" y="34" font-size="11">absolute error of the most likely particle as a fraction of the timid–aggressive range, against the time since the vehicle was first seen</text>"#
     );
     let _ = writeln!(
         svg,
-        r#"<text x="14" y="{}" transform="rotate(-90 14 {})" text-anchor="middle">normalised RMSE of the most likely particle</text>"#,
-        top + ph / 2.0,
-        top + ph / 2.0
+        r#"<text x="{left}" y="48" font-size="11">line: median over the vehicles of the episode; band: 25–75 %; dashed: a guess drawn from the prior (1/3)</text>"#
     );
     for (j, name) in PARAMETER_NAMES.iter().enumerate() {
-        let pts: Vec<String> = trace
-            .rmse_by_step
-            .iter()
-            .enumerate()
-            .map(|(k, e)| format!("{:.1},{:.1}", sx(k), sy(e[j])))
+        let (c, r) = (j % cols, j / cols);
+        let x0 = left + c as f64 * (pw + gap_x);
+        let y0 = top + r as f64 * (ph + gap_y) + 14.0;
+        let sx = |k: usize| x0 + k as f64 / (ages - 1) as f64 * pw;
+        let st = |t: f64| x0 + t / t_end.max(1e-9) * pw;
+        let sy = |e: f64| y0 + ph - (e.min(y_max) / y_max) * ph;
+        let _ = writeln!(
+            svg,
+            r#"<text x="{x0}" y="{:.1}" font-size="12">{name}</text>"#,
+            y0 - 4.0
+        );
+        let q = &trace.abs_error_quartiles_by_age;
+        let upper: Vec<String> = (0..ages)
+            .map(|k| format!("{:.1},{:.1}", sx(k), sy(q.get(k).map_or(0.0, |a| a[j][2]))))
+            .collect();
+        let lower: Vec<String> = (0..ages)
+            .rev()
+            .map(|k| format!("{:.1},{:.1}", sx(k), sy(q.get(k).map_or(0.0, |a| a[j][0]))))
             .collect();
         let _ = writeln!(
             svg,
-            r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
-            pts.join(" "),
-            colours[j]
+            r#"<polygon points="{} {}" fill="rgb(120,160,220)" fill-opacity="0.45" stroke="none"/>"#,
+            upper.join(" "),
+            lower.join(" ")
         );
-        let ly = top + 10.0 + 18.0 * j as f64;
+        let median: Vec<String> = (0..ages)
+            .map(|k| format!("{:.1},{:.1}", sx(k), sy(q.get(k).map_or(0.0, |a| a[j][1]))))
+            .collect();
         let _ = writeln!(
             svg,
-            r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{}" stroke-width="2"/><text x="{}" y="{}">{name}</text>"#,
-            left + pw + 15.0,
-            left + pw + 35.0,
-            colours[j],
-            left + pw + 40.0,
-            ly + 4.0
+            r#"<polyline points="{}" fill="none" stroke="rgb(20,60,150)" stroke-width="1.8"/>"#,
+            median.join(" ")
+        );
+        let _ = writeln!(
+            svg,
+            r#"<line x1="{x0}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="rgb(200,80,40)" stroke-dasharray="5,4"/>"#,
+            sy(PRIOR_GUESS_ERROR),
+            x0 + pw,
+            sy(PRIOR_GUESS_ERROR)
+        );
+        let _ = writeln!(
+            svg,
+            r#"<rect x="{x0}" y="{y0:.1}" width="{pw}" height="{ph}" fill="none" stroke="black" stroke-width="0.8"/>"#
+        );
+        for k in 0..=3 {
+            let e = 0.2 * k as f64;
+            let _ = writeln!(
+                svg,
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{e:.1}</text>"#,
+                x0 - 4.0,
+                sy(e) + 4.0
+            );
+        }
+        let mut t = 0.0;
+        while t <= t_end + 1e-9 {
+            let _ = writeln!(
+                svg,
+                r#"<line x1="{x:.1}" y1="{yb:.1}" x2="{x:.1}" y2="{:.1}" stroke="black" stroke-width="0.8"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{t:.0}</text>"#,
+                y0 + ph + 4.0,
+                y0 + ph + 16.0,
+                x = st(t),
+                yb = y0 + ph
+            );
+            t += t_step;
+        }
+        let _ = writeln!(
+            svg,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">seconds since first seen</text>"#,
+            x0 + pw / 2.0,
+            y0 + ph + 30.0
         );
     }
     let _ = writeln!(svg, "</svg>");
