@@ -1,5 +1,7 @@
-//! Bakes the network weights into the core: reads `weights/<case>.safetensors` for both cases
-//! (or the folder named by the environment variable `ZERODRIVE_WEIGHTS_DIR`), validates names,
+//! Bakes the network weights into the core: reads `<case>.safetensors` for both cases from the
+//! folder named by the environment variable `ZERODRIVE_WEIGHTS_DIR`, else from the crate's own
+//! `weights/` if it has one (a packaged or vendored crate), else from the workspace's `../weights`
+//! (see the crate's README.md); validates names,
 //! shapes and finiteness (a build error naming the tensor otherwise), quantises them with the
 //! core's own `src/network/quantize.rs`, and writes f32 and int8 `static`s into
 //! `$OUT_DIR/weights.rs`, which `src/network/baked.rs` includes. A changed weights file, or a
@@ -165,8 +167,17 @@ fn main() {
         PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let dir = std::env::var_os("ZERODRIVE_WEIGHTS_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| manifest.join("../weights"));
+        .unwrap_or_else(|| {
+            // The crate's own `weights/` (a packaged or vendored copy), else the workspace's.
+            let own = manifest.join("weights");
+            if own.join("exit.safetensors").exists() {
+                own
+            } else {
+                manifest.join("../weights")
+            }
+        });
     println!("cargo:rerun-if-changed={}", dir.display());
+    println!("cargo:rerun-if-changed={}", manifest.join("weights").display());
     println!("cargo:rerun-if-env-changed=ZERODRIVE_BOOTSTRAP_WEIGHTS");
     let bootstrap = std::env::var_os("ZERODRIVE_BOOTSTRAP_WEIGHTS").is_some();
     let mut out =
