@@ -177,7 +177,10 @@ fn main() {
             }
         });
     println!("cargo:rerun-if-changed={}", dir.display());
-    println!("cargo:rerun-if-changed={}", manifest.join("weights").display());
+    println!(
+        "cargo:rerun-if-changed={}",
+        manifest.join("weights").display()
+    );
     println!("cargo:rerun-if-env-changed=ZERODRIVE_BOOTSTRAP_WEIGHTS");
     let bootstrap = std::env::var_os("ZERODRIVE_BOOTSTRAP_WEIGHTS").is_some();
     let mut out =

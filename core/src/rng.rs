@@ -93,6 +93,24 @@ impl Rng {
     }
 }
 
+/// `rand_core`'s generator trait, so that a zerodrive [`Rng`] can drive code written against it
+/// (e.g. `rand`'s distributions on the host). The 32- and 64-bit outputs are the inherent
+/// methods' (the same stream); bytes come from `rand_core`'s little-endian fill.
+impl RngCore for Rng {
+    fn next_u32(&mut self) -> u32 {
+        self.inner.next_u32()
+    }
+    fn next_u64(&mut self) -> u64 {
+        self.inner.next_u64()
+    }
+    fn fill_bytes(&mut self, dest: &mut [u8]) {
+        self.inner.fill_bytes(dest)
+    }
+    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), rand_core::Error> {
+        self.inner.try_fill_bytes(dest)
+    }
+}
+
 /// SplitMix64, a bijective 64-bit mixer: turns structured seeds into well-spread ones.
 pub fn splitmix64(x: u64) -> u64 {
     let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -104,6 +122,17 @@ pub fn splitmix64(x: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The `RngCore` impl is the same stream as the inherent methods.
+    #[test]
+    fn rng_core_is_the_same_stream() {
+        let (mut a, mut b) = (Rng::from_seed(9), Rng::from_seed(9));
+        assert_eq!(RngCore::next_u32(&mut a), b.next_u32());
+        assert_eq!(RngCore::next_u64(&mut a), b.next_u64());
+        let mut bytes = [0u8; 8];
+        a.fill_bytes(&mut bytes);
+        assert_eq!(u64::from_le_bytes(bytes), b.next_u64());
+    }
 
     #[test]
     fn same_seed_same_bits_and_streams_differ() {
