@@ -499,6 +499,24 @@ fn describe_search(agent: AgentKind, opts: &AgentOptions) -> String {
     )
 }
 
+/// The one output path of the subcommands: `value` as one line of JSON on stdout (`--json`), or
+/// the readable `text` (ending with a newline).
+fn output<T: serde::Serialize>(
+    json: bool,
+    value: &T,
+    text: impl FnOnce() -> String,
+) -> Result<(), String> {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(value).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{}", text());
+    }
+    Ok(())
+}
+
 /// The error of a subcommand whose feature this build lacks: how to get a build that has it.
 #[allow(dead_code)] // unused in a build with every feature
 fn not_built(command: &str, features: &str) -> String {
@@ -838,12 +856,10 @@ fn run(cli: Cli) -> Result<(), String> {
                     r.frames
                 ));
             }
-            if json {
-                println!("{}", serde_json::to_string(&r).map_err(|e| e.to_string())?);
-            } else {
+            output(json, &r, || {
                 let l = &r.latency_us;
-                println!(
-                    "{} frames via {}: {} mismatches{}; latency per frame median {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+                format!(
+                    "{} frames via {}: {} mismatches{}; latency per frame median {:.1} µs, p99 {:.1} µs, max {:.1} µs\n",
                     r.frames,
                     r.via,
                     r.mismatches,
@@ -855,8 +871,8 @@ fn run(cli: Cli) -> Result<(), String> {
                     l.median,
                     l.p99,
                     l.max
-                );
-            }
+                )
+            })?;
             if r.mismatches > 0 {
                 return Err(format!(
                     "{} decisions differ from the recording",
@@ -882,12 +898,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 progress: true,
             };
             let r = zerodrive_sim::budget::run(&opts)?;
-            if json {
-                println!("{}", serde_json::to_string(&r).map_err(|e| e.to_string())?);
-            } else {
-                print!("{}", r.table());
-            }
-            Ok(())
+            output(json, &r, || r.table())
         }
         Command::Footprint {
             no_stack,
@@ -899,12 +910,7 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             let exe = std::env::current_exe().map_err(|e| e.to_string())?;
             let f = zerodrive_sim::footprint::measure((!no_stack).then_some(exe.as_path()))?;
-            if json {
-                println!("{}", serde_json::to_string(&f).map_err(|e| e.to_string())?);
-            } else {
-                print!("{}", f.table());
-            }
-            Ok(())
+            output(json, &f, || f.table())
         }
         Command::Demo {
             episodes,
@@ -1061,26 +1067,16 @@ fn run(cli: Cli) -> Result<(), String> {
                     None => format!("{kind}, the weights baked into the core"),
                 });
             }
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string(&summary).map_err(|e| e.to_string())?
-                );
-            } else {
-                print!("{}", summary.table());
-            }
-            Ok(())
+            output(json, &summary, || summary.table())
         }
         Command::Compare { a, b, json } => {
             use zerodrive_sim::eval::Summary;
             let (sa, sb) = (Summary::read(&a)?, Summary::read(&b)?);
             let p = zerodrive_sim::eval::paired(&sa, &sb)?;
-            if json {
-                println!("{}", serde_json::to_string(&p).map_err(|e| e.to_string())?);
-            } else {
-                println!(
+            output(json, &p, || {
+                format!(
                     "{} − {} over {} episodes: {:+.3} ± {:.3} m/s (paired); the first faster in {}, \
-                     slower in {}, equal in {} episodes",
+                     slower in {}, equal in {} episodes\n",
                     a.display(),
                     b.display(),
                     p.episodes,
@@ -1089,9 +1085,8 @@ fn run(cli: Cli) -> Result<(), String> {
                     p.a_faster,
                     p.b_faster,
                     p.episodes - p.a_faster - p.b_faster
-                );
-            }
-            Ok(())
+                )
+            })
         }
         Command::Render {
             case,
