@@ -53,29 +53,25 @@ pub struct LogHeader {
     pub nodes: String,
 }
 
-/// The header as version 2 wrote it (no node kind).
+/// The header as version 2 wrote it: version 1's, then the frame count (postcard lays a nested
+/// struct out field by field, so this reads the same bytes).
 #[derive(Deserialize)]
 struct LogHeaderV2 {
-    case: String,
-    agent: String,
-    net: String,
-    iterations: u32,
-    seed: u64,
-    episodes: u64,
-    source_commit: String,
+    v1: LogHeaderV1,
     frames: Option<u64>,
 }
 
 impl From<LogHeaderV2> for LogHeader {
     fn from(h: LogHeaderV2) -> Self {
+        let v1 = h.v1;
         Self {
-            case: h.case,
-            agent: h.agent,
-            net: h.net,
-            iterations: h.iterations,
-            seed: h.seed,
-            episodes: h.episodes,
-            source_commit: h.source_commit,
+            case: v1.case,
+            agent: v1.agent,
+            net: v1.net,
+            iterations: v1.iterations,
+            seed: v1.seed,
+            episodes: v1.episodes,
+            source_commit: v1.source_commit,
             frames: h.frames,
             nodes: "exact".into(),
         }
@@ -96,17 +92,11 @@ struct LogHeaderV1 {
 
 impl From<LogHeaderV1> for LogHeader {
     fn from(h: LogHeaderV1) -> Self {
-        Self {
-            case: h.case,
-            agent: h.agent,
-            net: h.net,
-            iterations: h.iterations,
-            seed: h.seed,
-            episodes: h.episodes,
-            source_commit: h.source_commit,
+        LogHeaderV2 {
+            v1: h,
             frames: None,
-            nodes: "exact".into(),
         }
+        .into()
     }
 }
 
