@@ -166,6 +166,19 @@ pub fn time_gap_on_grid(gap_s: Option<f32>, params: &Params) -> f32 {
     }
 }
 
+/// A time gap rounded *down* to the ACC's grid and clamped to it (the authors' `ACC` reset after a
+/// lane change, `no_crash_model.jl`: `floor(T + 0.5) − 0.5` on the 0.5/1.5/2.5 s grid); `None`
+/// gives `T_max`.
+pub fn time_gap_on_grid_below(gap_s: Option<f32>, params: &Params) -> f32 {
+    match gap_s {
+        Some(t) if t.is_finite() => {
+            let k = libm::floorf((t - params.t_set_min) / params.t_set_step).max(0.0);
+            (params.t_set_min + k * params.t_set_step).min(params.t_set_max)
+        }
+        _ => params.t_set_max,
+    }
+}
+
 /// Whether the ego may change into `target` lane now: in that lane, neither the ego (towards its
 /// new leader) nor the new follower (towards the ego) would need IDM braking harder than `a_min`,
 /// and both bumper gaps are at least `min_lane_change_gap`.
@@ -176,14 +189,14 @@ pub fn lane_change_is_safe(scene: &Scene, drivers: &Drivers, params: &Params, ta
     };
     let leader = scene.leader_in_lane(0, target, None, params);
     let follower = scene.follower_in_lane(0, target, None, params);
-    ok(leader, &|l| idm_towards(scene, drivers, 0, Some(l)))
+    ok(leader, &|l| idm_towards(scene, drivers, params, 0, Some(l)))
         && ok(follower, &|f| {
             let ego_as_leader = Neighbour {
                 index: 0,
                 gap: f.gap,
                 v: scene.ego.v,
             };
-            idm_towards(scene, drivers, f.index, Some(ego_as_leader))
+            idm_towards(scene, drivers, params, f.index, Some(ego_as_leader))
         })
 }
 
@@ -193,7 +206,13 @@ pub fn legal_actions(scene: &Scene, drivers: &Drivers, params: &Params) -> Actio
     let mut mask = ActionMask::EMPTY;
     let ego = &scene.ego;
     if ego.is_between_lanes() {
-        // Continue or go back: the ego already occupies both lanes, so either is safe.
+        // Continue or go back: the ego already occupies both lanes, so either is safe. The
+        // authors' code prunes both when the ego could not stop behind its leader, and then
+        // (its "hack") allows only finishing the change.
+        if params.authors() && !authors_can_stop_behind_leader(scene, params, None) {
+            mask.insert(lane_action_towards(ego.lane_change));
+            return mask;
+        }
         mask.insert(Action::Right);
         mask.insert(Action::Left);
         return mask;
@@ -206,13 +225,72 @@ pub fn legal_actions(scene: &Scene, drivers: &Drivers, params: &Params) -> Actio
         mask.insert(Action::AccUp);
     }
     let lane = ego.half_lane / 2;
-    if lane > 0 && lane_change_is_safe(scene, drivers, params, lane - 1) {
+    let safe = |target: u8| {
+        if params.authors() {
+            authors_lane_change_is_safe(scene, params, target)
+        } else {
+            lane_change_is_safe(scene, drivers, params, target)
+        }
+    };
+    if lane > 0 && safe(lane - 1) {
         mask.insert(Action::Right);
     }
-    if ego.half_lane < MAX_HALF_LANE && lane_change_is_safe(scene, drivers, params, lane + 1) {
+    if ego.half_lane < MAX_HALF_LANE && safe(lane + 1) {
         mask.insert(Action::Left);
     }
     mask
+}
+
+fn lane_action_towards(dir: i8) -> Action {
+    if dir > 0 { Action::Left } else { Action::Right }
+}
+
+/// The authors' first safety test (`no_crash_model.jl`, `is_safe` with `max_safe_acc`): the
+/// nearest vehicle ahead in the lanes the ego occupies — and in `target`, if given — leaves a max
+/// safe acceleration above `−b_max + 1` (their margin for the 0.75 s step).
+fn authors_can_stop_behind_leader(scene: &Scene, params: &Params, target: Option<u8>) -> bool {
+    let own = scene.leader(0, params);
+    let lead = match target {
+        Some(t) => crate::scene::nearer(own, scene.leader_in_lane(0, t, None, params)),
+        None => own,
+    };
+    lead.is_none_or(|l| {
+        crate::model::max_safe_acceleration(l.gap, scene.ego.v, l.v, params.b_max, params.dt)
+            > -params.b_max + 1.0
+    })
+}
+
+/// The authors' ego lane-change pruning (`no_crash_model.jl`, `is_safe`), for a change from the
+/// centre of a lane into `target`: the ego can stop behind the nearest vehicle ahead in its own
+/// and the target lane ([`authors_can_stop_behind_leader`]); the nearest vehicle ahead in either
+/// lane is more than `min_lane_change_gap` (one car length) away; and *every* vehicle behind in
+/// either lane is more than that away and could still stop behind the ego (max safe acceleration
+/// defined and at least `−b_max + 1`). No IDM test: the authors' pruning is kinematic.
+pub fn authors_lane_change_is_safe(scene: &Scene, params: &Params, target: u8) -> bool {
+    if !authors_can_stop_behind_leader(scene, params, Some(target)) {
+        return false;
+    }
+    let own = scene.ego.half_lane / 2;
+    let ego = scene.ego;
+    let margin = params.min_lane_change_gap;
+    let ahead = crate::scene::nearer(
+        scene.leader_in_lane(0, own, None, params),
+        scene.leader_in_lane(0, target, None, params),
+    );
+    if ahead.is_some_and(|l| l.gap <= margin) {
+        return false;
+    }
+    (1..scene.len()).all(|i| {
+        let car = scene.vehicle(i);
+        if car.x >= ego.x || !(car.occupies(own) || car.occupies(target)) {
+            return true;
+        }
+        let gap = ego.x - car.x - 0.5 * (scene.length(0, params) + scene.length(i, params));
+        // An undefined max safe acceleration comes back as `−b_max`, which fails too.
+        gap > margin
+            && crate::model::max_safe_acceleration(gap, car.v, ego.v, params.b_max, params.dt)
+                >= -params.b_max + 1.0
+    })
 }
 
 #[cfg(test)]
@@ -335,5 +413,44 @@ mod tests {
         assert_eq!(Action::from_index(5), None);
         assert_eq!(ActionMask::ALL.len(), 5);
         assert_eq!(ActionMask::ALL.iter().count(), 5);
+    }
+
+    #[test]
+    fn authors_pruning_is_kinematic() {
+        let p = Params::preset(crate::Preset::Authors, crate::Case::Continuous);
+        let ego = VehicleState::in_lane(0.0, 25.0, 1);
+        // A car in lane 2 12 m behind the truck's rear (bumper gap 12 − 2.4 … = 3.6 m): too close.
+        let close = VehicleState::in_lane(-12.0, 25.0, 2);
+        let (s, d) = scene(ego, &[close]);
+        assert!(!legal_actions(&s, &d, &p).contains(Action::Left));
+        // 20 m behind at the same speed (gap 11.6 m): the follower could still stop behind a
+        // braking ego, so the authors allow it; the paper text's IDM test (follower braking
+        // ≈ −14 m/s²) does not.
+        let follower = VehicleState::in_lane(-20.0, 25.0, 2);
+        let (s, d) = scene(ego, &[follower]);
+        assert!(legal_actions(&s, &d, &p).contains(Action::Left));
+        assert!(!legal_actions(&s, &d, &Params::default()).contains(Action::Left));
+        // A much faster car behind cannot stop: pruned.
+        let fast = VehicleState::in_lane(-20.0, 40.0, 2);
+        let (s, d) = scene(ego, &[fast]);
+        assert!(!legal_actions(&s, &d, &p).contains(Action::Left));
+        // Between lanes, unable to stop behind a leader: only finishing the change is offered.
+        let mut ego = VehicleState::in_lane(0.0, 25.0, 1);
+        ego.shift_lateral(1);
+        let wall = VehicleState::in_lane(9.0, 0.0, 1);
+        let (s, d) = scene(ego, &[wall]);
+        let mask = legal_actions(&s, &d, &p);
+        assert_eq!((mask.len(), mask.contains(Action::Left)), (1, true));
+        assert_eq!(legal_actions(&s, &d, &Params::default()).len(), 2);
+    }
+
+    #[test]
+    fn time_gap_rounds_down_for_the_authors() {
+        let p = Params::default();
+        assert_eq!(time_gap_on_grid_below(Some(1.49), &p), 0.5);
+        assert_eq!(time_gap_on_grid_below(Some(1.5), &p), 1.5);
+        assert_eq!(time_gap_on_grid_below(Some(0.1), &p), 0.5);
+        assert_eq!(time_gap_on_grid_below(Some(9.0), &p), 2.5);
+        assert_eq!(time_gap_on_grid_below(None, &p), 2.5);
     }
 }

@@ -34,8 +34,14 @@ impl LaneChangeEvaluation {
 }
 
 /// IDM acceleration of vehicle `i` towards `leader` (noise-free, unclamped).
-pub fn idm_towards(scene: &Scene, drivers: &Drivers, i: usize, leader: Option<Neighbour>) -> f32 {
-    let driver = drivers.driver(scene, i);
+pub fn idm_towards(
+    scene: &Scene,
+    drivers: &Drivers,
+    params: &Params,
+    i: usize,
+    leader: Option<Neighbour>,
+) -> f32 {
+    let driver = drivers.driver(scene, i, params);
     idm::acceleration(
         &driver,
         scene.vehicle(i).v,
@@ -72,6 +78,30 @@ pub struct Surroundings {
     new_follower_accel: Option<f32>,
     /// `(ã_n − a_n) + (ã_o − a_o)`, each term present only if that follower exists.
     follower_gain: f32,
+    /// The authors' model ([`crate::Preset::Authors`]) for a surrounding vehicle: politeness 0.
+    impolite: bool,
+    /// The authors' gap check: the target lane has room now and after one step (true otherwise).
+    room: bool,
+    /// The authors' tie rule: an exact tie goes left (else right).
+    ties_left: bool,
+}
+
+/// Clearance beyond one car length that the authors' MOBIL wants to the new leader and follower,
+/// now and after one step at constant speeds (`MOBIL.jl`, `is_lanechange_dangerous`: 0.5 m).
+pub const AUTHORS_LANE_CHANGE_CLEARANCE: f32 = 0.5;
+
+/// The authors' gap check for a change of a vehicle at speed `v` (`MOBIL.jl`,
+/// `is_lanechange_dangerous`): both bumper gaps in the target lane at least `l_car + 0.5 m`, now
+/// and after one step of the current speeds.
+fn authors_room(
+    v: f32,
+    leader: Option<Neighbour>,
+    follower: Option<Neighbour>,
+    p: &Params,
+) -> bool {
+    let min = p.car_length + AUTHORS_LANE_CHANGE_CLEARANCE;
+    let ok = |gap: f32, closing: f32| gap >= min && gap - closing * p.dt >= min;
+    leader.is_none_or(|l| ok(l.gap, v - l.v)) && follower.is_none_or(|f| ok(f.gap, f.v - v))
 }
 
 fn as_idm_leader(n: Option<Neighbour>) -> Option<Leader> {
@@ -98,14 +128,24 @@ pub fn surroundings<Q: LaneQueries + ?Sized>(
     }
     let (lane, target) = (me.half_lane / 2, (target_half / 2) as u8);
     let leader_own = as_idm_leader(lanes.leader_in_lane(r, lane, None, params));
-    let leader_target = as_idm_leader(lanes.leader_in_lane(r, target, None, params));
+    let target_leader = lanes.leader_in_lane(r, target, None, params);
+    let leader_target = as_idm_leader(target_leader);
+    let target_follower = lanes.follower_in_lane(r, target, None, params);
+    let room = !params.authors() || authors_room(me.v, target_leader, target_follower, params);
 
     let (mut new_follower_accel, mut follower_gain) = (None, 0.0);
-    if let Some(n) = lanes.follower_in_lane(r, target, None, params) {
-        let a_n_new = idm_towards(scene, drivers, n.index, Some(as_leader_of(scene, r, n)));
+    if let Some(n) = target_follower {
+        let a_n_new = idm_towards(
+            scene,
+            drivers,
+            params,
+            n.index,
+            Some(as_leader_of(scene, r, n)),
+        );
         let a_n = idm_towards(
             scene,
             drivers,
+            params,
             n.index,
             lanes.leader_in_lane(n.index, target, Some(r), params),
         );
@@ -113,10 +153,17 @@ pub fn surroundings<Q: LaneQueries + ?Sized>(
         follower_gain += a_n_new - a_n;
     }
     if let Some(o) = lanes.follower_in_lane(r, lane, None, params) {
-        let a_o = idm_towards(scene, drivers, o.index, Some(as_leader_of(scene, r, o)));
+        let a_o = idm_towards(
+            scene,
+            drivers,
+            params,
+            o.index,
+            Some(as_leader_of(scene, r, o)),
+        );
         let a_o_new = idm_towards(
             scene,
             drivers,
+            params,
             o.index,
             lanes.leader_in_lane(o.index, lane, Some(r), params),
         );
@@ -128,6 +175,9 @@ pub fn surroundings<Q: LaneQueries + ?Sized>(
         leader_target,
         new_follower_accel,
         follower_gain,
+        impolite: params.authors() && r > 0,
+        room,
+        ties_left: params.authors(),
     })
 }
 
@@ -136,9 +186,15 @@ impl Surroundings {
     pub fn evaluate(&self, driver: &DriverParams) -> LaneChangeEvaluation {
         let a_e = idm::acceleration(driver, self.v, self.leader_own);
         let a_e_new = idm::acceleration(driver, self.v, self.leader_target);
+        // The authors' surrounding drivers all have politeness 0 (`simulation_setup.jl`).
+        let politeness = if self.impolite {
+            0.0
+        } else {
+            driver.politeness
+        };
         LaneChangeEvaluation {
-            safe: self.new_follower_accel.is_none_or(|a| a > -driver.b_safe),
-            incentive: a_e_new - a_e + driver.politeness * self.follower_gain,
+            safe: self.room && self.new_follower_accel.is_none_or(|a| a > -driver.b_safe),
+            incentive: a_e_new - a_e + politeness * self.follower_gain,
             threshold: driver.a_threshold,
         }
     }
@@ -153,7 +209,8 @@ pub fn evaluate(
     r: usize,
     dir: i8,
 ) -> Option<LaneChangeEvaluation> {
-    surroundings(scene, drivers, params, r, dir).map(|s| s.evaluate(&drivers.driver(scene, r)))
+    surroundings(scene, drivers, params, r, dir)
+        .map(|s| s.evaluate(&drivers.driver(scene, r, params)))
 }
 
 /// Both sides' surroundings of vehicle `r`, right (`-1`) first, as [`decide_with`] takes them.
@@ -180,16 +237,19 @@ pub fn decide_in<Q: LaneQueries + ?Sized>(
     r: usize,
 ) -> Option<i8> {
     let sides = [-1i8, 1].map(|dir| surroundings(lanes, drivers, params, r, dir));
-    decide_with(&sides, &drivers.driver(lanes.scene(), r))
+    decide_with(&sides, &drivers.driver(lanes.scene(), r, params))
 }
 
 /// MOBIL's decision from precomputed surroundings ([`both_sides`]) for `driver`: the wanted
-/// side with the larger incentive; on an exact tie, right.
+/// side with the larger incentive; on an exact tie, right (paper text) or left (the authors'
+/// `MOBIL.jl`, `left_crit >= right_crit`).
 pub fn decide_with(sides: &[Option<Surroundings>; 2], driver: &DriverParams) -> Option<i8> {
     let mut best: Option<(i8, f32)> = None;
     for (dir, side) in [-1i8, 1].into_iter().zip(sides) {
-        if let Some(e) = side.map(|s| s.evaluate(driver)) {
-            if e.wanted() && best.is_none_or(|(_, g)| e.incentive > g) {
+        if let Some(s) = side {
+            let e = s.evaluate(driver);
+            let better = |g: f32| e.incentive > g || (s.ties_left && e.incentive == g);
+            if e.wanted() && best.is_none_or(|(_, g)| better(g)) {
                 best = Some((dir, e.incentive));
             }
         }
@@ -309,7 +369,7 @@ mod tests {
             left.incentive
         );
         // IDM of me towards the mover directly, by hand.
-        let a = idm_towards(&s, &d, 1, s.leader_in_lane(1, 2, None, &p));
+        let a = idm_towards(&s, &d, &p, 1, s.leader_in_lane(1, 2, None, &p));
         assert!((a - -0.330_464).abs() < 1e-4, "{a}");
     }
 
@@ -329,5 +389,47 @@ mod tests {
         let me = VehicleState::in_lane(0.0, 20.0, 0);
         let (s, d) = setup(&[(me, N)]);
         assert!(evaluate(&s, &d, &p, 1, -1).is_none());
+    }
+
+    #[test]
+    fn authors_ties_go_left_and_politeness_is_zero() {
+        let p = Params::preset(crate::Preset::Authors, crate::Case::Continuous);
+        let me = VehicleState::in_lane(0.0, 20.0, 1);
+        let slow = VehicleState::in_lane(30.0, 15.0, 1);
+        let (s, d) = setup(&[(me, N), (slow, N)]);
+        // The same symmetric situation as above: the tie now goes left.
+        assert_eq!(decide(&s, &d, &p, 1), Some(1));
+        // A follower in the own lane that would gain from the change: politeness 0 ignores it.
+        let polite = DriverParams {
+            politeness: 1.0,
+            ..N
+        };
+        let behind = VehicleState::in_lane(-12.0, 25.0, 1);
+        let (s, d) = setup(&[(me, polite), (slow, N), (behind, N)]);
+        let authors = evaluate(&s, &d, &p, 1, 1).unwrap();
+        let text = evaluate(&s, &d, &Params::default(), 1, 1).unwrap();
+        assert!(text.incentive > authors.incentive);
+        let (s0, d0) = setup(&[(me, polite), (slow, N)]);
+        assert_eq!(
+            authors.incentive,
+            evaluate(&s0, &d0, &p, 1, 1).unwrap().incentive
+        );
+    }
+
+    #[test]
+    fn authors_want_room_now_and_after_a_step() {
+        let p = Params::preset(crate::Preset::Authors, crate::Case::Continuous);
+        let me = VehicleState::in_lane(0.0, 20.0, 1);
+        let slow = VehicleState::in_lane(30.0, 15.0, 1);
+        // A slower car in lane 2 just ahead: bumper gap 5.6 m now (≥ 5.3) but 5.6 − 2·0.75 = 4.1
+        // after one step: no room.
+        let side = VehicleState::in_lane(10.4, 18.0, 2);
+        let timid_follower = DriverParams { b_safe: 20.0, ..N };
+        let (s, d) = setup(&[(me, timid_follower), (slow, N), (side, N)]);
+        assert!(!evaluate(&s, &d, &p, 1, 1).unwrap().safe);
+        // The same car 3 m farther ahead leaves room.
+        let side = VehicleState::in_lane(13.4, 18.0, 2);
+        let (s, d) = setup(&[(me, timid_follower), (slow, N), (side, N)]);
+        assert!(evaluate(&s, &d, &p, 1, 1).unwrap().safe);
     }
 }

@@ -26,7 +26,7 @@
 use crate::action::{self, Action, ActionMask};
 use crate::error::Error;
 use crate::mobil::{self, idm_towards};
-use crate::params::Params;
+use crate::params::{Params, Preset};
 use crate::rng::Rng;
 use crate::scene::{Drivers, LaneQueries, N_MAX, Order, Ordered, Scene};
 
@@ -82,6 +82,37 @@ pub fn integrate(v: f32, a: f32, dt: f32) -> (f32, f32) {
     }
 }
 
+/// The authors' "max safe" acceleration (`no_crash_model.jl`, `max_safe_acc`): the largest
+/// acceleration this step after which a vehicle at speed `v`, `gap` metres behind a leader at
+/// `v_lead`, can still stop behind it if the leader brakes at `b_max` from now on. A negative
+/// discriminant (no acceleration is safe) gives `−b_max`.
+pub fn max_safe_acceleration(gap: f32, v: f32, v_lead: f32, b_max: f32, dt: f32) -> f32 {
+    let discriminant =
+        8.0 * gap * b_max + b_max * b_max * dt * dt - 4.0 * b_max * dt * v + 4.0 * v_lead * v_lead;
+    if discriminant < 0.0 {
+        return -b_max;
+    }
+    -(b_max * dt + 2.0 * v - libm::sqrtf(discriminant)) / (2.0 * dt)
+}
+
+/// The authors' acceleration of a surrounding vehicle (`behavior.jl`, `accel_dist` and
+/// `gen_accel`): the IDM acceleration `idm` capped at the max safe acceleration `max_safe`, plus a
+/// triangular noise with its mode at 0 on `[max(−a/2, −b_max − acc), min(a/2, max_safe − acc)]`
+/// (each end at least 1e-5 from 0), drawn from one uniform `u` by the inverse CDF; then `≥ −b_max`.
+pub fn triangular_noise_acceleration(idm: f32, max_safe: f32, a: f32, b_max: f32, u: f32) -> f32 {
+    let acc = idm.min(max_safe);
+    let lower = (-0.5 * a).max(-b_max - acc).min(-1e-5);
+    let upper = (0.5 * a).min((max_safe - acc).max(1e-5));
+    let width = upper - lower;
+    let fc = -lower / width;
+    let offset = if u < fc {
+        lower + libm::sqrtf(u * width * -lower)
+    } else {
+        upper - libm::sqrtf((1.0 - u) * width * upper)
+    };
+    (acc + offset).max(-b_max)
+}
+
 /// The largest acceleration that moves a vehicle at speed `v` by at most `allowed` metres in `dt`.
 fn acceleration_cap(v: f32, allowed: f32, dt: f32) -> f32 {
     if allowed >= 0.5 * v * dt {
@@ -109,10 +140,15 @@ impl GenerativeModel {
         case: Case::Continuous,
     };
 
-    /// The paper's model for `case`.
+    /// The paper's model for `case`, as its text describes it ([`Preset::PaperText`]).
     pub fn paper(case: Case) -> Self {
+        Self::preset(Preset::PaperText, case)
+    }
+
+    /// The model of `preset` for `case` ([`Params::preset`]).
+    pub fn preset(preset: Preset, case: Case) -> Self {
         Self {
-            params: Params::default(),
+            params: Params::preset(preset, case),
             case,
         }
     }
@@ -208,12 +244,19 @@ impl GenerativeModel {
             terminal = true;
             if scene.ego.half_lane == 0 {
                 reward += p.exit_reward();
+            } else if p.authors() {
+                // The authors' reward (`success_model.jl`): a failed exit's step earns nothing.
+                reward = 0.0;
             }
         }
         (reward, terminal)
     }
 
     /// Step 1: the ego's action. Returns whether a lane change was initiated or reversed.
+    ///
+    /// After a lane action the ACC's `T_set` is the actual time gap on the grid: rounded to the
+    /// nearest grid value and measured after the move (paper text), or rounded down and measured
+    /// before the move ([`Preset::Authors`](crate::Preset): `no_crash_model.jl`, `generate_s`).
     fn apply_ego_action(&self, scene: &mut Scene, action: Action) -> bool {
         let p = &self.params;
         let Some(dir) = action.lane_direction() else {
@@ -221,9 +264,16 @@ impl GenerativeModel {
             return false;
         };
         let started = scene.ego.lane_change != dir;
-        scene.ego.shift_lateral(dir);
+        let t_set = if p.authors() {
+            let t = action::time_gap_on_grid_below(scene.ego_time_gap(p), p);
+            scene.ego.shift_lateral(dir);
+            t
+        } else {
+            scene.ego.shift_lateral(dir);
+            action::time_gap_on_grid(scene.ego_time_gap(p), p)
+        };
         scene.acc.v_set = p.v_des;
-        scene.acc.t_set = action::time_gap_on_grid(scene.ego_time_gap(p), p);
+        scene.acc.t_set = t_set;
         started
     }
 
@@ -253,11 +303,25 @@ impl GenerativeModel {
         for i in 0..n {
             let l = lanes.leader(i, p);
             leader[i] = l.map_or(usize::MAX, |l| l.index);
-            let mut a = idm_towards(scene, drivers, i, l);
-            if i > 0 {
-                a += p.sigma_vel / p.dt * rng.normal();
-            }
-            accel[i] = a.max(-p.b_max);
+            let a = idm_towards(scene, drivers, p, i, l);
+            accel[i] = if p.authors() {
+                // Eq. (10) as the authors' code has it: capped at the max safe acceleration,
+                // triangular noise for surrounding vehicles (MODEL.md §8).
+                let v = scene.vehicle(i).v;
+                let max_safe = l.map_or(f32::INFINITY, |l| {
+                    max_safe_acceleration(l.gap, v, l.v, p.b_max, p.dt)
+                });
+                if i > 0 {
+                    let a_max = drivers.driver(scene, i, p).a;
+                    triangular_noise_acceleration(a, max_safe, a_max, p.b_max, rng.uniform())
+                } else {
+                    a.min(max_safe).max(-p.b_max)
+                }
+            } else if i > 0 {
+                (a + p.sigma_vel / p.dt * rng.normal()).max(-p.b_max)
+            } else {
+                a.max(-p.b_max)
+            };
         }
 
         // Front to back, so each leader's new position is known before its follower's cap.
@@ -291,6 +355,7 @@ impl GenerativeModel {
 mod tests {
     use super::*;
     use crate::params::DriverParams;
+    use crate::params::Preset;
     use crate::scene::{AccState, VehicleState};
 
     fn model(case: Case) -> GenerativeModel {
@@ -441,5 +506,92 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    #[test]
+    fn max_safe_acceleration_lets_the_follower_stop_behind_a_braking_leader() {
+        let (b, dt) = (8.0f32, 0.75f32);
+        for (gap, v, v_lead) in [
+            (20.0f32, 25.0f32, 25.0f32),
+            (8.0, 20.0, 15.0),
+            (40.0, 30.0, 10.0),
+        ] {
+            let a = max_safe_acceleration(gap, v, v_lead, b, dt);
+            // One step at `a`, then full braking; the leader brakes fully from now on.
+            let (dx, v1) = integrate(v, a, dt);
+            let follower_stop = dx + v1 * v1 / (2.0 * b);
+            let leader_stop = v_lead * v_lead / (2.0 * b);
+            assert!(
+                follower_stop <= gap + leader_stop + 1e-2,
+                "gap {gap} v {v} v_lead {v_lead}: a {a}"
+            );
+            // And it is the largest such: a little more would not stop in time.
+            let (dx, v1) = integrate(v, a + 0.1, dt);
+            assert!(dx + v1 * v1 / (2.0 * b) > gap + leader_stop);
+        }
+        assert_eq!(max_safe_acceleration(-50.0, 30.0, 0.0, b, dt), -b);
+    }
+
+    #[test]
+    fn triangular_noise_stays_in_its_bounds_and_centres_on_the_mode() {
+        let (a, b_max) = (1.4f32, 8.0f32);
+        let mut rng = Rng::from_seed(3);
+        let (mut sum, mut sq, n) = (0.0f64, 0.0f64, 20_000);
+        for _ in 0..n {
+            let x = triangular_noise_acceleration(0.3, 5.0, a, b_max, rng.uniform());
+            assert!((0.3 - 0.7..=0.3 + 0.7).contains(&x), "{x}");
+            sum += x as f64;
+            sq += (x as f64 - 0.3).powi(2);
+        }
+        // Symmetric triangle on ±a/2: mean at the mode, sd (a/2)/√6.
+        assert!((sum / n as f64 - 0.3).abs() < 0.01);
+        let sd = (sq / n as f64).sqrt();
+        assert!((sd - 0.7 / 6f64.sqrt()).abs() < 0.01, "sd {sd}");
+        // Capped by the max safe acceleration, never above it (beyond the 1e-5 floor), and never
+        // below −b_max.
+        for k in 0..100 {
+            let u = k as f32 / 100.0;
+            assert!(triangular_noise_acceleration(2.0, -1.0, a, b_max, u) <= -1.0 + 1e-4);
+            assert!(triangular_noise_acceleration(-7.9, -7.9, a, b_max, u) >= -b_max);
+        }
+    }
+
+    #[test]
+    fn authors_failed_exit_earns_nothing_and_lane_change_gap_rounds_down_before_the_move() {
+        let m = GenerativeModel::preset(Preset::Authors, Case::Exit);
+        let d = Drivers::default();
+        let mut rng = Rng::from_seed(1);
+        let mut s = Scene::new(
+            VehicleState::in_lane(990.0, 25.0, 1),
+            m.params().initial_acc(),
+            &[],
+        )
+        .unwrap();
+        let t = m.step(&mut s, &d, Action::Keep, &mut rng).unwrap();
+        assert!(t.terminal);
+        assert_eq!(t.reward, 0.0);
+        // The paper text pays the speed reward of that step.
+        let mut s =
+            Scene::new(VehicleState::in_lane(990.0, 25.0, 1), AccState::NORMAL, &[]).unwrap();
+        let t = model(Case::Exit)
+            .step(&mut s, &d, Action::Keep, &mut rng)
+            .unwrap();
+        assert_eq!(t.reward, 1.0);
+
+        // A leader 2.1 s ahead in the own lane: the authors' ACC rounds the gap down (1.5 s), the
+        // paper text's to the nearest grid value (2.5 s).
+        let others = [VehicleState::in_lane(8.4 + 52.5, 25.0, 1)];
+        let drivers = Drivers::new(&[DriverParams::NORMAL]).unwrap();
+        for (preset, t_set) in [(Preset::Authors, 1.5), (Preset::PaperText, 2.5)] {
+            let m = GenerativeModel::preset(preset, Case::Continuous);
+            let mut s = Scene::new(
+                VehicleState::in_lane(0.0, 25.0, 1),
+                AccState::NORMAL,
+                &others,
+            )
+            .unwrap();
+            m.step(&mut s, &drivers, Action::Left, &mut rng).unwrap();
+            assert_eq!(s.acc.t_set, t_set, "{preset:?}");
+        }
     }
 }

@@ -1,7 +1,8 @@
 //! Every constant of the paper's model, in one place.
 //!
 //! [`Params::default()`] is the paper's Table of model and episode parameters as resolved by
-//! MODEL.md §2–3; [`DriverParams::NORMAL`], [`DriverParams::TIMID`] and [`DriverParams::AGGRESSIVE`] are
+//! MODEL.md §2–3 — the [`Preset::PaperText`] model; [`Params::preset`] gives either preset, the
+//! other being [`Preset::Authors`], the behaviour of the authors' own simulator (MODEL.md §8); [`DriverParams::NORMAL`], [`DriverParams::TIMID`] and [`DriverParams::AGGRESSIVE`] are
 //! its IDM/MOBIL driver table. Nothing else in the crate hard-codes a model number.
 
 use crate::error::{Error, Quantity, check_range};
@@ -99,9 +100,47 @@ impl DriverParams {
     }
 }
 
+/// Which model the constants and the switched behaviours describe (MODEL.md §8).
+///
+/// The two differ in numbers (sensor range, warm-up, ACC start) held in [`Params`], and in
+/// behaviours that branch on [`Params::preset`]: the surrounding vehicles' acceleration noise,
+/// MOBIL's gap check, politeness and ties, the ego's lane-change pruning and time gap after a
+/// change, the reward of a failed exit, and the initial-state generation (host).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Preset {
+    /// The model as the paper's text and tables describe it (this project's model before M9);
+    /// its committed results reproduce bit for bit.
+    #[default]
+    PaperText = 0,
+    /// The model of the authors' code (`carljohanhoel/Multilane.jl` at f1f2b93), which produced
+    /// the paper's tables.
+    Authors = 1,
+}
+
+impl Preset {
+    /// Both presets, in CLI order.
+    pub const ALL: [Self; 2] = [Self::Authors, Self::PaperText];
+
+    /// Lower-case name, as used by the CLI (`--model`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Preset::PaperText => "paper-text",
+            Preset::Authors => "authors",
+        }
+    }
+
+    /// The preset named `name` ([`Self::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
 /// The constants of the traffic model, the ego's ACC, the reward and the episodes (MODEL.md §2–3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
+    /// The model these constants belong to; switches the behaviours listed at [`Preset`].
+    pub preset: Preset,
     /// Decision interval and integration step `Δt` (s).
     pub dt: f32,
     /// Speed-noise scale of surrounding vehicles `σ_vel` (m/s); the noise term is `(σ_vel/Δt)·w`.
@@ -150,11 +189,17 @@ pub struct Params {
     /// Smallest bumper gap a noisy surrounding vehicle may leave to its leader after a step (m):
     /// the cap that keeps the speed noise from creating collisions (MODEL.md §2).
     pub noise_min_gap: f32,
+    /// Minimum gap `d0` of the ego's ACC (m); the ACC's other fixed IDM parameters are the normal
+    /// driver's.
+    pub acc_d0: f32,
+    /// Set time gap the ACC starts an episode with (s); its set speed starts at `v_des`.
+    pub acc_initial_t_set: f32,
 }
 
 impl Default for Params {
     fn default() -> Self {
         Self {
+            preset: Preset::PaperText,
             dt: 0.75,
             sigma_vel: 0.5,
             b_max: 8.0,
@@ -178,6 +223,8 @@ impl Default for Params {
             insert_distance: 300.0,
             episode_steps: 200,
             noise_min_gap: 0.5,
+            acc_d0: DriverParams::NORMAL.d0,
+            acc_initial_t_set: DriverParams::NORMAL.t_set,
         }
     }
 }
@@ -186,6 +233,7 @@ impl Params {
     /// Every constant zero: not a valid model (`validate` refuses it), only the placeholder of a
     /// controller not yet configured, which must be all zero bytes to sit in `.bss`.
     pub(crate) const ZEROED: Self = Self {
+        preset: Preset::PaperText,
         dt: 0.0,
         sigma_vel: 0.0,
         b_max: 0.0,
@@ -209,7 +257,47 @@ impl Params {
         insert_distance: 0.0,
         episode_steps: 0,
         noise_min_gap: 0.0,
+        acc_d0: 0.0,
+        acc_initial_t_set: 0.0,
     };
+
+    /// The constants of `preset` for `case`.
+    ///
+    /// [`Preset::Authors`] differs from the paper's text in: sensor range 200 m (`parameters.jl`;
+    /// the text says 100 m), warm-up of 150 steps (continuous) or 250 (exit) from an ego at
+    /// 25 m/s (`parameters.jl`, `relax.jl`), and an ACC with `d0 = 0` that starts at
+    /// `T_set = 2.5 s` (`ACC.jl`'s `ACCParam` defaults).
+    pub fn preset(preset: Preset, case: crate::model::Case) -> Self {
+        let text = Self::default();
+        match preset {
+            Preset::PaperText => text,
+            Preset::Authors => Self {
+                preset,
+                x_sensor: 200.0,
+                ego_initial_speed: 25.0,
+                n_init: match case {
+                    crate::model::Case::Continuous => 150,
+                    crate::model::Case::Exit => 250,
+                },
+                acc_d0: 0.0,
+                acc_initial_t_set: text.t_set_max,
+                ..text
+            },
+        }
+    }
+
+    /// Whether the authors' behaviours are switched on.
+    pub const fn authors(&self) -> bool {
+        matches!(self.preset, Preset::Authors)
+    }
+
+    /// The ACC's setpoint at the start of an episode.
+    pub fn initial_acc(&self) -> crate::scene::AccState {
+        crate::scene::AccState {
+            v_set: self.v_des,
+            t_set: self.acc_initial_t_set,
+        }
+    }
 
     /// The terminal reward for reaching the exit in the rightmost lane, `γ/(1−γ)` (paper Sect.
     /// "Reward model").
@@ -245,7 +333,9 @@ impl Params {
         check_range(self.copula_rho, -1.0 / 7.0 + 1e-3, 0.999, q)?;
         check_range(self.ego_initial_speed, 0.0, 60.0, q)?;
         check_range(self.insert_distance, 0.0, 1e4, q)?;
-        check_range(self.noise_min_gap, 0.0, 10.0, q)
+        check_range(self.noise_min_gap, 0.0, 10.0, q)?;
+        check_range(self.acc_d0, 0.0, 50.0, q)?;
+        check_range(self.acc_initial_t_set, self.t_set_min, self.t_set_max, q)
     }
 }
 

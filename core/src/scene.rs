@@ -523,14 +523,15 @@ impl Drivers {
             .map_err(|_| Error::TooManyVehicles)
     }
 
-    /// The driver of vehicle `i` (0 = ego: the normal driver under its ACC setpoint). An index
-    /// past the end gives the normal driver, so a query can never panic.
-    pub fn driver(&self, scene: &Scene, i: usize) -> DriverParams {
+    /// The driver of vehicle `i` (0 = ego: the normal driver under its ACC setpoint, with the
+    /// ACC's `d0` of `params`). An index past the end gives the same, so a query can never panic.
+    pub fn driver(&self, scene: &Scene, i: usize, params: &Params) -> DriverParams {
         match i.checked_sub(1).and_then(|k| self.others.get(k)) {
             Some(d) => *d,
             None => DriverParams {
                 v_set: scene.acc.v_set,
                 t_set: scene.acc.t_set,
+                d0: params.acc_d0,
                 ..DriverParams::NORMAL
             },
         }
@@ -660,7 +661,10 @@ mod tests {
         let s = scene(&[]);
         assert_eq!(s.vehicle(99), &s.ego);
         let d = Drivers::default();
-        assert_eq!(d.driver(&s, 5).a, DriverParams::NORMAL.a);
+        assert_eq!(
+            d.driver(&s, 5, &Params::default()).a,
+            DriverParams::NORMAL.a
+        );
         assert_eq!(d.validate(&s), Ok(()));
     }
 }

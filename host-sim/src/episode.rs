@@ -16,8 +16,12 @@ use zerodrive_core::{Case, DriverParams, DriverSampler, Error, GenerativeModel, 
 use crate::agents::{Agent, AgentInput};
 use crate::seeds::{self, Stream};
 
-/// Builds the initial state of the episode with seed `episode_seed`.
+/// Builds the initial state of the episode with seed `episode_seed`, by the warm-up of
+/// `params.preset`: the paper text's (above) or the authors' ([`authors_initial_state`]).
 pub fn initial_state(case: Case, params: &Params, episode_seed: u64) -> (Scene, Drivers) {
+    if params.authors() {
+        return authors_initial_state(case, params, episode_seed);
+    }
     let mut rng = seeds::rng(episode_seed, Stream::Initial);
     let lane = match case {
         Case::Continuous => rng.below(LANES as u32) as u8,
@@ -56,6 +60,146 @@ pub fn initial_state(case: Case, params: &Params, episode_seed: u64) -> (Scene, 
     }
     scene.acc = AccState::NORMAL;
     (scene, drivers)
+}
+
+/// Vehicles of the authors' road besides the ego (`parameters.jl`: `nb_cars = 20` with the ego).
+pub const AUTHORS_CARS: usize = 19;
+
+/// The authors' initial state (`relax.jl`, `relaxed_initial_state`, and the car generation at the
+/// end of `no_crash_model.jl`'s `generate_s`, with `p_appear = 1`, `vel_sigma = 0.5`): the ego
+/// starts alone at `v_x,0` (25 m/s) in its lane and drives the normal IDM without lane changes for
+/// `n_init` steps (150 continuous, 250 exit). After each step, cars more than
+/// `insert_distance` (300 m) ahead or behind the ego are deleted, and so are slower-than-ego cars
+/// more than 270 m behind; then, if fewer than [`AUTHORS_CARS`] remain, one car is generated: a
+/// driver from the copula, redrawn while its `v_set` exceeds the ego's speed with probability 0.6
+/// each time; speed `v_set + 0.5·N(0, 1)`; put 300 m behind the ego if faster than the ego (and
+/// then only with probability 0.5), else 300 m ahead; in the lane whose clearance minus the `d*`
+/// of the pair it would form is largest (the lowest such lane), and only if that margin is
+/// positive. The ACC then starts from [`Params::initial_acc`] and every `x` is shifted so that the
+/// ego is at 0.
+pub fn authors_initial_state(case: Case, params: &Params, episode_seed: u64) -> (Scene, Drivers) {
+    let mut rng = seeds::rng(episode_seed, Stream::Initial);
+    let lane = match case {
+        Case::Continuous => rng.below(LANES as u32) as u8,
+        Case::Exit => LANES - 1,
+    };
+    let mut scene = Scene {
+        ego: VehicleState::in_lane(0.0, params.ego_initial_speed, lane),
+        acc: AccState::NORMAL,
+        others: Default::default(),
+        terminal: false,
+    };
+    let mut drivers = Drivers::default();
+    // The warm-up ego is the normal driver (`relax.jl`: `BehaviorSolver(NORMAL, …)`).
+    let warm_up_params = Params {
+        acc_d0: DriverParams::NORMAL.d0,
+        ..*params
+    };
+    let model = GenerativeModel::new(warm_up_params, Case::Continuous)
+        .unwrap_or_else(|_| GenerativeModel::paper(Case::Continuous));
+    let sampler = DriverSampler::new(
+        params.copula_rho,
+        DriverParams::TIMID,
+        DriverParams::AGGRESSIVE,
+    )
+    .unwrap_or_else(|_| DriverSampler::paper());
+    for _ in 0..params.n_init {
+        model.step_unchecked(&mut scene, &drivers, Action::Keep, &mut rng);
+        authors_delete_far_cars(&mut scene, &mut drivers, params);
+        if scene.others.len() < AUTHORS_CARS {
+            authors_generate_car(
+                &mut scene,
+                &mut drivers,
+                &sampler,
+                &warm_up_params,
+                &mut rng,
+            );
+        }
+    }
+    let x0 = scene.ego.x;
+    scene.ego.x = 0.0;
+    for car in scene.others.iter_mut() {
+        car.x -= x0;
+    }
+    scene.acc = params.initial_acc();
+    (scene, drivers)
+}
+
+/// The authors' deletion rule of the warm-up (`generate_s` with `fix_number_cars = false`).
+fn authors_delete_far_cars(scene: &mut Scene, drivers: &mut Drivers, params: &Params) {
+    let (ego_x, ego_v, range) = (scene.ego.x, scene.ego.v, params.insert_distance);
+    let mut k = 0;
+    while k < scene.others.len() {
+        let car = scene.others[k];
+        let rel = car.x - ego_x;
+        if rel < -range || rel >= range || (rel < -range + 30.0 && car.v < ego_v) {
+            scene.others.remove(k);
+            drivers.others.remove(k);
+        } else {
+            k += 1;
+        }
+    }
+}
+
+/// One car generation of the authors' warm-up ([`authors_initial_state`]).
+fn authors_generate_car(
+    scene: &mut Scene,
+    drivers: &mut Drivers,
+    sampler: &DriverSampler,
+    params: &Params,
+    rng: &mut Rng,
+) {
+    let ego_v = scene.ego.v;
+    let mut driver = sampler.sample(rng);
+    // "Reducing number of fast vehicles": a faster driver is kept with probability 0.4 per draw.
+    while driver.v_set > ego_v && rng.uniform() > 0.4 {
+        driver = sampler.sample(rng);
+    }
+    let v = (driver.v_set + 0.5 * rng.normal()).max(0.0);
+    let behind = v > ego_v;
+    let x = if behind {
+        scene.ego.x - params.insert_distance
+    } else {
+        scene.ego.x + params.insert_distance
+    };
+    // Per lane: the clearance from the insertion point to the nearest vehicle (bumper to bumper,
+    // one car length as the authors take it), minus the d* of the pair the new car would form.
+    let mut margin = [f32::INFINITY; LANES as usize];
+    for (lane, m) in margin.iter_mut().enumerate() {
+        let nearest = (0..scene.len())
+            .filter(|&i| scene.vehicle(i).occupies(lane as u8))
+            .min_by(|&i, &j| {
+                let (a, b) = (scene.vehicle(i).x, scene.vehicle(j).x);
+                if behind {
+                    a.total_cmp(&b)
+                } else {
+                    b.total_cmp(&a)
+                }
+            });
+        if let Some(i) = nearest {
+            let other = scene.vehicle(i);
+            let clearance = (other.x - x).abs() - params.car_length;
+            let d_star = if behind {
+                desired_gap(&driver, v, other.v)
+            } else {
+                desired_gap(&drivers.driver(scene, i, params), other.v, v)
+            };
+            *m = clearance - d_star;
+        }
+    }
+    let (mut lane, mut best) = (0u8, margin[0]);
+    for (l, &m) in margin.iter().enumerate().skip(1) {
+        if m > best {
+            (lane, best) = (l as u8, m);
+        }
+    }
+    if best <= 0.0 || (behind && rng.uniform() <= 0.5) {
+        return;
+    }
+    let car = VehicleState::in_lane(x, v, lane);
+    if scene.others.push(car).is_ok() && drivers.others.push(driver).is_err() {
+        scene.others.pop();
+    }
 }
 
 /// One insertion attempt of the warm-up; returns whether the vehicle was added.
@@ -99,7 +243,7 @@ fn try_insert(
     let follower_ok = scene
         .follower_in_lane(me, lane, None, params)
         .is_none_or(|f| {
-            let fd = drivers.driver(scene, f.index);
+            let fd = drivers.driver(scene, f.index, params);
             f.gap >= desired_gap(&fd, f.v, v)
         });
     if leader_ok && follower_ok {

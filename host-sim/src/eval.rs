@@ -49,6 +49,10 @@ pub struct Summary {
     /// exact nodes of the paper preset.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nodes: Option<String>,
+    /// The model preset (`authors`); absent for `paper-text`, the model of every result from
+    /// before presets existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
     /// MCTS/NN: the forward pass (`i8`, `f32`) and, for a weights file, its path.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub net: Option<String>,
@@ -131,6 +135,7 @@ pub fn summarise(
         iterations: None,
         belief: None,
         nodes: None,
+        model: None,
         net: None,
         mean_speed,
         mean_speed_stderr,
@@ -359,6 +364,7 @@ mod tests {
             iterations: None,
             belief: None,
             nodes: None,
+            model: None,
             net: None,
             mean_speed: 0.0,
             mean_speed_stderr: 0.0,

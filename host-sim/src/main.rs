@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_core::{Case, GenerativeModel, Preset};
 use zerodrive_sim::agents::{
     AgentKind, AgentOptions, BeliefMode, DEFAULT_ITERATIONS, NetKind, NodeKind,
 };
@@ -35,6 +35,25 @@ enum CaseArg {
     Continuous,
     /// Reach the exit 1000 m ahead in the rightmost lane.
     Exit,
+}
+
+/// The model preset (MODEL.md §8).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+enum ModelArg {
+    /// The model of the authors' code, which produced the paper's tables.
+    Authors,
+    /// The model as the paper's text describes it; the shipped networks were trained on it.
+    #[default]
+    PaperText,
+}
+
+impl From<ModelArg> for Preset {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Authors => Preset::Authors,
+            ModelArg::PaperText => Preset::PaperText,
+        }
+    }
 }
 
 /// The agents that search (what `record` can record).
@@ -409,6 +428,9 @@ enum Command {
         /// the compact 156-byte node of the 512 KiB controller [default: exact].
         #[arg(long, value_enum)]
         nodes: Option<NodeKind>,
+        /// Model preset of the simulation and of the search's generative model.
+        #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+        model: ModelArg,
         /// Print one JSON object on stdout instead of a table.
         #[arg(long)]
         json: bool,
@@ -603,6 +625,9 @@ struct TrainArgs {
     /// Checkpoint every this many samples (and at every evaluation).
     #[arg(long, default_value_t = 5_000)]
     checkpoint_every: u64,
+    /// Model preset of self-play and the evaluations.
+    #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+    model: ModelArg,
 }
 
 #[cfg(feature = "train")]
@@ -625,6 +650,7 @@ fn train(a: TrainArgs) -> Result<(), String> {
             .map(|b| b.name().to_string())
             .collect(),
         checkpoint_every: a.checkpoint_every,
+        model: Preset::from(a.model).name().to_string(),
         ..TrainOptions::paper(case)
     };
     let workers = a
@@ -784,7 +810,11 @@ fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<()
     let mut manifest = Vec::new();
     for (k, case) in [Case::Continuous, Case::Exit].into_iter().enumerate() {
         let w = zerodrive_core::network::NetworkWeights::initialised(seed.wrapping_add(k as u64));
-        let features = weights_io::recorded_features(case, calibration_episodes, 7000);
+        let features = weights_io::recorded_features(
+            &GenerativeModel::paper(case),
+            calibration_episodes,
+            7000,
+        );
         let calib = weights_io::calibrate(&w, &features);
         let file = format!("{}.safetensors", case.name());
         let bytes = weights_io::to_safetensors(&w, &calib)?;
@@ -1014,6 +1044,7 @@ fn run(cli: Cli) -> Result<(), String> {
             net,
             weights,
             nodes,
+            model: preset,
             json,
         } => {
             if episodes == 0 {
@@ -1033,7 +1064,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 iterations.unwrap_or(DEFAULT_ITERATIONS),
                 belief.unwrap_or(BeliefMode::Pf),
             );
-            let model = GenerativeModel::paper(case.into());
+            let model = GenerativeModel::preset(preset.into(), case.into());
             let opts = AgentOptions {
                 iterations,
                 belief,
@@ -1056,6 +1087,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 if opts.nodes != NodeKind::Exact {
                     summary.nodes = Some(opts.nodes.name().to_string());
                 }
+            }
+            if preset != ModelArg::PaperText {
+                summary.model = Some(Preset::from(preset).name().to_string());
             }
             if agent == AgentKind::MctsNn {
                 let kind = match opts.net {

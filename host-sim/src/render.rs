@@ -156,7 +156,7 @@ fn scene_panel(
         let fill = if i == 0 {
             EGO_FILL.to_string()
         } else {
-            colour(&drivers.driver(scene, i))
+            colour(&drivers.driver(scene, i, params))
         };
         let _ = writeln!(
             svg,

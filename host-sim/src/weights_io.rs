@@ -10,7 +10,7 @@ use serde::Serialize;
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::network::weights::{Dense, NetworkWeights};
 use zerodrive_core::network::{ActivationRanges, Features};
-use zerodrive_core::{Action, Case, GenerativeModel};
+use zerodrive_core::{Action, GenerativeModel};
 
 use crate::agents::{AgentInput, AgentKind};
 use crate::episode::initial_state;
@@ -136,8 +136,8 @@ pub struct RecordedStep {
 
 /// Every step of `episodes` IDM/MOBIL episodes of `case` from `seed`: the recorded states the
 /// int8 ranges are calibrated on and checked against.
-pub fn recorded_steps(case: Case, episodes: u64, seed: u64) -> Vec<RecordedStep> {
-    let model = GenerativeModel::paper(case);
+pub fn recorded_steps(model: &GenerativeModel, episodes: u64, seed: u64) -> Vec<RecordedStep> {
+    let case = model.case();
     let mut out = Vec::new();
     for i in 0..episodes {
         let es = episode_seed(seed, i);
@@ -152,7 +152,7 @@ pub fn recorded_steps(case: Case, episodes: u64, seed: u64) -> Vec<RecordedStep>
             let action = agent.act(&AgentInput {
                 scene: &scene,
                 drivers: &drivers,
-                model: &model,
+                model,
                 legal,
             });
             let Ok(t) = model.step(&mut scene, &drivers, action, &mut traffic) else {
@@ -174,8 +174,8 @@ pub fn recorded_steps(case: Case, episodes: u64, seed: u64) -> Vec<RecordedStep>
 }
 
 /// The features of [`recorded_steps`].
-pub fn recorded_features(case: Case, episodes: u64, seed: u64) -> Vec<Features> {
-    recorded_steps(case, episodes, seed)
+pub fn recorded_features(model: &GenerativeModel, episodes: u64, seed: u64) -> Vec<Features> {
+    recorded_steps(model, episodes, seed)
         .into_iter()
         .map(|s| s.features)
         .collect()

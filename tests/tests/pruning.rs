@@ -12,7 +12,7 @@ use zerodrive_sim::seeds::episode_seed;
 /// Recomputes lane-change safety from scratch: scan all vehicles occupying `target`.
 fn safe_by_hand(scene: &Scene, drivers: &Drivers, p: &Params, target: u8) -> bool {
     let ego = scene.ego;
-    let ego_driver = drivers.driver(scene, 0);
+    let ego_driver = drivers.driver(scene, 0, p);
     let mut ahead: Option<(f32, f32)> = None; // (gap, v)
     let mut behind: Option<(f32, f32, usize)> = None;
     for (k, car) in scene.others.iter().enumerate() {
@@ -37,7 +37,7 @@ fn safe_by_hand(scene: &Scene, drivers: &Drivers, p: &Params, target: u8) -> boo
         gap >= 4.8 && acceleration(&ego_driver, ego.v, Some(Leader { gap, v })) >= -7.0
     });
     let follow_ok = behind.is_none_or(|(gap, v, i)| {
-        let d = drivers.driver(scene, i);
+        let d = drivers.driver(scene, i, p);
         gap >= 4.8 && acceleration(&d, v, Some(Leader { gap, v: ego.v })) >= -7.0
     });
     lead_ok && follow_ok

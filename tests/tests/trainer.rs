@@ -85,7 +85,11 @@ fn a_few_hundred_steps_reduce_the_loss_on_a_fixed_batch() {
 /// Recorded IDM/MOBIL steps as samples: π leans on the action taken, z is the discounted return.
 fn recorded_samples(case: Case, episodes: u64, seed: u64) -> Vec<Sample> {
     let gamma = GenerativeModel::paper(case).params().gamma;
-    let steps = recorded_steps(case, episodes, seed);
+    let steps = recorded_steps(
+        &zerodrive_core::GenerativeModel::paper(case),
+        episodes,
+        seed,
+    );
     let mut out = vec![
         Sample {
             features: steps[0].features,

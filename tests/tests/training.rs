@@ -126,7 +126,8 @@ fn resume_equals_uninterrupted_and_export_round_trips() {
     assert_eq!(w, full.weights);
     let q = QuantizedNetwork::from_f32(&w, &calib);
     let model = GenerativeModel::paper(Case::Exit);
-    let features = weights_io::recorded_features(Case::Exit, 2, 7000);
+    let features =
+        weights_io::recorded_features(&zerodrive_core::GenerativeModel::paper(Case::Exit), 2, 7000);
     let agreement = weights_io::int8_agreement(&w, &q, &features, model.params().q_max());
     assert!(agreement.argmax > 0.9, "{agreement:?}");
 

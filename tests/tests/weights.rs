@@ -91,7 +91,11 @@ fn bad_weights_files_are_refused_naming_the_tensor() {
 fn int8_agrees_with_f32_on_recorded_states() {
     for case in [Case::Continuous, Case::Exit] {
         let episodes = if case == Case::Continuous { 55 } else { 180 };
-        let states = recorded_features(case, episodes, 8100);
+        let states = recorded_features(
+            &zerodrive_core::GenerativeModel::paper(case),
+            episodes,
+            8100,
+        );
         assert!(states.len() >= 10_000, "{} states", states.len());
         let (w, q) = (baked::f32_weights(case), baked::i8_network(case));
         let r = int8_agreement(w, q, &states, 20.0);

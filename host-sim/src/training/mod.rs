@@ -50,7 +50,7 @@ use serde::{Deserialize, Serialize};
 use zerodrive_core::network::{ActivationRanges, NetworkWeights};
 use zerodrive_core::rng::splitmix64;
 use zerodrive_core::search::SearchConfig;
-use zerodrive_core::{Case, GenerativeModel, Rng};
+use zerodrive_core::{Case, GenerativeModel, Preset, Rng};
 
 use crate::agents::{Agent, BeliefMode, Net, SearchAgent};
 use crate::eval::{Summary, evaluate};
@@ -91,6 +91,13 @@ pub struct TrainOptions {
     pub eval_beliefs: Vec<String>,
     /// Write a checkpoint every this many samples (and at every evaluation).
     pub checkpoint_every: u64,
+    /// The model preset (`authors` or `paper-text`); runs from before presets are `paper-text`.
+    #[serde(default = "paper_text")]
+    pub model: String,
+}
+
+fn paper_text() -> String {
+    Preset::PaperText.name().to_string()
 }
 
 impl TrainOptions {
@@ -111,7 +118,19 @@ impl TrainOptions {
             eval_iterations: 2000,
             eval_beliefs: vec!["omniscient".into(), "pf".into()],
             checkpoint_every: 5_000,
+            model: paper_text(),
         }
+    }
+
+    /// The model preset.
+    pub fn preset(&self) -> Result<Preset, String> {
+        Preset::from_name(&self.model)
+            .ok_or_else(|| format!("unknown model {:?} (authors or paper-text)", self.model))
+    }
+
+    /// The generative model of the run: its preset and case.
+    pub fn generative_model(&self) -> Result<GenerativeModel, String> {
+        Ok(GenerativeModel::preset(self.preset()?, self.case()?))
     }
 
     /// The test case.
@@ -136,6 +155,7 @@ impl TrainOptions {
     /// Checks the options before a run starts.
     pub fn validate(&self) -> Result<(), String> {
         self.case()?;
+        self.preset()?;
         self.beliefs()?;
         let positive = [
             ("iterations", self.iterations as u64),
@@ -243,7 +263,7 @@ pub fn evaluate_weights(
     opts: &TrainOptions,
     weights: &NetworkWeights,
 ) -> Result<Vec<Summary>, String> {
-    let model = GenerativeModel::paper(opts.case()?);
+    let model = opts.generative_model()?;
     let mut out = Vec::new();
     for belief in opts.beliefs()? {
         let make = || -> Box<dyn Agent> {
@@ -304,8 +324,7 @@ pub fn run(
     progress: bool,
 ) -> Result<RunOutcome, String> {
     opts.validate()?;
-    let case = opts.case()?;
-    let model = GenerativeModel::paper(case);
+    let model = opts.generative_model()?;
     let run_dir = RunDir(dir.to_path_buf());
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let config = TrainConfig::default();
@@ -385,7 +404,7 @@ pub fn run(
             }
             // Keep the evaluated network, so a checkpoint can be chosen later on validation
             // seeds (never on these evaluation results).
-            let (calib, _) = calibration(&w, &memory, case);
+            let (calib, _) = calibration(&w, &memory, &model);
             let snapshot = select::snapshot_path(&run_dir.0, state.samples);
             std::fs::write(&snapshot, weights_io::to_safetensors(&w, &calib)?)
                 .map_err(|e| format!("cannot write {}: {e}", snapshot.display()))?;
@@ -534,8 +553,8 @@ impl RunSummary {
 
 /// The recorded IDM/MOBIL states every int8 calibration includes (20 episodes of the calibration
 /// seeds 7000+), and how [`calibration`]'s description names them.
-fn recorded_calibration_states(case: Case) -> Vec<zerodrive_core::network::Features> {
-    weights_io::recorded_features(case, 20, 7000)
+fn recorded_calibration_states(model: &GenerativeModel) -> Vec<zerodrive_core::network::Features> {
+    weights_io::recorded_features(model, 20, 7000)
 }
 const RECORDED_CALIBRATION: &str = "20 IDM/MOBIL episodes, seed 7000";
 
@@ -550,11 +569,11 @@ const RECORDED_CALIBRATION: &str = "20 IDM/MOBIL episodes, seed 7000";
 fn calibration(
     weights: &NetworkWeights,
     memory: &ReplayMemory,
-    case: Case,
+    model: &GenerativeModel,
 ) -> (ActivationRanges, String) {
     let mut features: Vec<_> = memory.samples().iter().map(|s| s.features).collect();
     let replay_states = features.len();
-    features.extend(recorded_calibration_states(case));
+    features.extend(recorded_calibration_states(model));
     let text = format!(
         "{replay_states} replay-memory states of the run + {} states of {RECORDED_CALIBRATION}",
         features.len() - replay_states
@@ -597,8 +616,7 @@ fn export(
     weights: &NetworkWeights,
     memory: &ReplayMemory,
 ) -> Result<(), String> {
-    let case = state.options.case()?;
-    let (calib, calibration) = calibration(weights, memory, case);
+    let (calib, calibration) = calibration(weights, memory, &state.options.generative_model()?);
     let bytes = weights_io::to_safetensors(weights, &calib)?;
     std::fs::write(dir.network(), bytes).map_err(|e| e.to_string())?;
     let summary = RunSummary {
@@ -647,7 +665,7 @@ pub fn export_to_weights(
         Some(n) => {
             let path = select::snapshot_path(run_dir, n);
             let (w, ranges) = weights_io::read(&path)?;
-            let recorded = recorded_calibration_states(case);
+            let recorded = recorded_calibration_states(&summary.options.generative_model()?);
             let calib = merge_ranges(&ranges, &weights_io::calibrate(&w, &recorded));
             let bytes = weights_io::to_safetensors(&w, &calib)?;
             let csv = std::fs::read_to_string(run_dir.join("evaluations.csv")).map_err(|e| {
