@@ -210,8 +210,35 @@ impl GenerativeModel {
         action: Action,
         rng: &mut Rng,
     ) -> Transition {
-        let p = &self.params;
         let lane_change_started = self.apply_ego_action(scene, action);
+        self.step_rest(scene, drivers, lane_change_started, rng)
+    }
+
+    /// [`Self::step_unchecked`] with the ego driven by the setpoint `acc` this step, whatever the
+    /// action did to its ACC (standard MCTS's rollouts, whose ego is a fixed IDM): the action's
+    /// lateral move and lane-change cost apply, and `scene.acc` is `acc` afterwards.
+    pub fn step_with_acc(
+        &self,
+        scene: &mut Scene,
+        drivers: &Drivers,
+        action: Action,
+        acc: crate::scene::AccState,
+        rng: &mut Rng,
+    ) -> Transition {
+        let lane_change_started = self.apply_ego_action(scene, action);
+        scene.acc = acc;
+        self.step_rest(scene, drivers, lane_change_started, rng)
+    }
+
+    /// Steps 2–6, after the ego's action.
+    fn step_rest(
+        &self,
+        scene: &mut Scene,
+        drivers: &Drivers,
+        lane_change_started: bool,
+        rng: &mut Rng,
+    ) -> Transition {
+        let p = &self.params;
         // Nothing moves longitudinally before the integration at the end of the step: one order
         // of the vehicles serves every lane query of the lateral and the longitudinal phase.
         let order = Order::of(scene);

@@ -47,8 +47,9 @@ pub enum Selection {
         /// Exploration constant `c_puct`.
         c_puct: f32,
     },
-    /// Standard MCTS, Eq. (2) with normalised Q: `Q/Q_max + c_uct·√(ln N(s)/N(s,a))`; untried
-    /// actions first.
+    /// Standard MCTS, Eq. (2): `Q + c_uct·√(ln N(s)/N(s,a))` on the raw `Q`; untried actions
+    /// first, ties broken at random; the decision is the highest-`Q` root action (the authors'
+    /// `MCTS.jl`, `dpw.jl`).
     Uct {
         /// Exploration constant `c_uct`.
         c_uct: f32,
@@ -63,7 +64,9 @@ pub enum LeafValue {
     Evaluator,
     /// The discounted return of a rollout with the problem's default policy (standard MCTS).
     Rollout {
-        /// Rollout length in steps.
+        /// The horizon in steps, counting the tree depth: a leaf `d` edges below the root rolls
+        /// out `steps − d` steps, and the tree grows no deeper than `steps` (the authors'
+        /// `max_depth = 20`, decremented by both).
         steps: u32,
     },
 }
@@ -103,7 +106,7 @@ impl SearchConfig {
         training: false,
     };
 
-    /// Standard MCTS baseline: UCT with `c_uct = 0.1`, same widening, 20-step rollouts.
+    /// Standard MCTS baseline: UCT with `c_uct = 0.1`, same widening, a 20-step horizon.
     pub const STANDARD_MCTS: Self = Self {
         selection: Selection::Uct { c_uct: 0.1 },
         leaf_value: LeafValue::Rollout { steps: 20 },
@@ -178,12 +181,12 @@ pub fn puct_score(q: f32, q_max: f32, c_puct: f32, prior: f32, total: f32, n: f3
     q / q_max + c_puct * prior * libm::sqrtf(total + 1.0) / (n + 1.0)
 }
 
-/// UCT of standard MCTS, as implemented: `Q(s,a)/Q_max + c_uct·√(ln N(s)/N(s,a))`, and `+∞` for
-/// an untried action (tried first). The paper's Eq. (2) uses raw `Q` (docs/MODEL.md §7).
+/// UCT of standard MCTS, Eq. (2): `Q(s,a) + c_uct·√(ln N(s)/N(s,a))` on the raw `Q`, and `+∞`
+/// for an untried action (tried first).
 #[inline]
-pub fn uct_score(q: f32, q_max: f32, c_uct: f32, total: f32, n: f32) -> f32 {
+pub fn uct_score(q: f32, c_uct: f32, total: f32, n: f32) -> f32 {
     if n > 0.0 {
-        q / q_max + c_uct * libm::sqrtf(libm::logf(total) / n)
+        q + c_uct * libm::sqrtf(libm::logf(total) / n)
     } else {
         f32::INFINITY
     }
@@ -203,12 +206,9 @@ fn rollout<P: Problem>(problem: &P, state: &P::State, steps: u32, rng: &mut Rng)
     let mut s = state.clone();
     let (mut ret, mut discount) = (0.0, 1.0);
     for _ in 0..steps {
-        let legal = problem.legal_actions(&s);
-        if legal.is_empty() {
+        let Some((r, terminal)) = problem.rollout_step(&mut s, rng) else {
             break;
-        }
-        let action = problem.rollout_action(&s, legal);
-        let (r, terminal) = problem.step(&mut s, action, rng);
+        };
         ret += discount * r;
         discount *= problem.gamma();
         if terminal {
@@ -238,6 +238,7 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
     fn evaluate_node<P, E>(
         &mut self,
         i: u16,
+        depth: usize,
         state: &St::State,
         problem: &P,
         evaluator: &mut E,
@@ -261,6 +262,13 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
         let value = match config.leaf_value {
             LeafValue::Evaluator => value,
             LeafValue::Rollout { steps } => {
+                // The root's value is never read by UCT (every action is tried first, and the
+                // decision takes the visited ones' Q), so it is not rolled out.
+                let steps = if depth == 0 {
+                    0
+                } else {
+                    steps.saturating_sub(depth as u32)
+                };
                 work.rollout_steps += steps;
                 rollout(problem, state, steps, rng)
             }
@@ -291,7 +299,7 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
     {
         self.clear();
         let root = self.push(state, 0.0, false).ok_or(Error::ZeroCapacity)?;
-        self.evaluate_node(root, state, problem, evaluator, config, rng, work);
+        self.evaluate_node(root, 0, state, problem, evaluator, config, rng, work);
         if config.training {
             if let Some(node) = self.get_mut(0) {
                 let mut eta = [0.0f32; Action::COUNT];
@@ -311,10 +319,15 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
     }
 
     /// The action selection picks at node `i`, Eq. (4) or UCT; `None` if nothing is unpruned.
-    fn select(&self, i: u16, config: &SearchConfig, q_max: f32) -> Option<Action> {
+    ///
+    /// PUCT breaks ties towards the lowest action index, deterministically; UCT at random among
+    /// the tied actions (as `MCTS.jl` shuffles the children) — with a draw only when there is a
+    /// tie, so the stream advances the same way whatever the order of the actions.
+    fn select(&self, i: u16, config: &SearchConfig, q_max: f32, rng: &mut Rng) -> Option<Action> {
         let node = self.get(i as usize)?;
         let total = node.total_visits() as f32;
         let mut best: Option<(Action, f32)> = None;
+        let mut tied = ActionMask::EMPTY;
         for a in node.legal.iter() {
             let k = a.index();
             let n = node.visits[k] as f32;
@@ -327,12 +340,21 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
                     total,
                     n,
                 ),
-                Selection::Uct { c_uct } => uct_score(node.q[k], q_max, c_uct, total, n),
+                Selection::Uct { c_uct } => uct_score(node.q[k], c_uct, total, n),
             };
-            // Strictly greater: ties go to the lowest action index, deterministically.
-            if best.is_none_or(|(_, s)| score > s) {
-                best = Some((a, score));
+            match best {
+                Some((_, s)) if score == s => tied.insert(a),
+                Some((_, s)) if score < s => {}
+                _ => {
+                    best = Some((a, score));
+                    tied = ActionMask::EMPTY;
+                    tied.insert(a);
+                }
             }
+        }
+        if matches!(config.selection, Selection::Uct { .. }) && tied.len() > 1 {
+            let k = rng.below(tied.len() as u32) as usize;
+            return tied.iter().nth(k);
         }
         best.map(|(a, _)| a)
     }
@@ -362,15 +384,19 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
                 break 0.0;
             };
             let (reward, terminal, value) = (node.reward, node.terminal, node.value());
-            let stop = terminal || len == MAX_DEPTH;
+            // Standard MCTS's horizon counts the tree depth: at the horizon a node is worth 0.
+            let at_horizon =
+                matches!(config.leaf_value, LeafValue::Rollout { steps } if len as u32 >= steps);
+            let stop = terminal || at_horizon || len == MAX_DEPTH;
             let action = if stop {
                 None
             } else {
-                self.select(current, config, q_max)
+                self.select(current, config, q_max, rng)
             };
             let Some(a) = action else {
-                // A terminal node (value 0), an over-deep one or one with nothing unpruned.
-                let v = if terminal { 0.0 } else { value };
+                // A terminal node or one at the horizon (value 0), an over-deep one or one with
+                // nothing unpruned.
+                let v = if terminal || at_horizon { 0.0 } else { value };
                 break reward + gamma * v;
             };
             let Some(node) = self.get(current as usize) else {
@@ -389,7 +415,8 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
                     break 0.0;
                 };
                 self.link(current, a, child);
-                let v = self.evaluate_node(child, &state, problem, evaluator, config, rng, work);
+                let v =
+                    self.evaluate_node(child, len, &state, problem, evaluator, config, rng, work);
                 grew = true;
                 break r + gamma * v;
             }
@@ -435,6 +462,20 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
             pi.iter_mut().for_each(|p| *p /= sum);
         }
         pi
+    }
+
+    /// The unpruned root action with the highest `Q` among those visited (standard MCTS's
+    /// decision, as `MCTS.jl` takes it); ties go to the lower index. `None` if none was visited.
+    pub fn highest_q(&self) -> Option<Action> {
+        let root = self.root()?;
+        let mut best: Option<(Action, f32)> = None;
+        for a in root.legal.iter().filter(|a| root.visits[a.index()] > 0) {
+            let q = root.q[a.index()];
+            if best.is_none_or(|(_, b)| q > b) {
+                best = Some((a, q));
+            }
+        }
+        best.map(|(a, _)| a)
     }
 
     /// The most visited unpruned root action; ties go to the higher `Q`, then the lower index.

@@ -33,6 +33,18 @@ pub trait Problem {
     /// The default policy of standard MCTS's rollouts; must return a member of `legal`.
     fn rollout_action(&self, state: &Self::State, legal: ActionMask) -> Action;
 
+    /// One rollout step in place: the default policy's action and `G`'s step, or `None` when
+    /// nothing is unpruned. A problem whose rollout ego drives differently from the tree's (the
+    /// highway's: a fixed IDM that ignores the ACC setpoint) overrides it.
+    fn rollout_step(&self, state: &mut Self::State, rng: &mut Rng) -> Option<(f32, bool)> {
+        let legal = self.legal_actions(state);
+        if legal.is_empty() {
+            return None;
+        }
+        let action = self.rollout_action(state, legal);
+        Some(self.step(state, action, rng))
+    }
+
     /// The discount factor `γ`.
     fn gamma(&self) -> f32;
 }

@@ -18,7 +18,7 @@ use crate::policy::{LaneChangeRule, rule_based_action};
 use crate::rng::Rng;
 use crate::scene::{Drivers, Scene};
 
-use super::mcts::{SearchConfig, WorkCounts};
+use super::mcts::{SearchConfig, Selection, WorkCounts};
 use super::tree::{Node, NodeState, SearchState, Tree};
 use super::{Evaluator, Problem};
 
@@ -51,15 +51,35 @@ impl Problem for HighwayProblem<'_> {
         (t.reward, t.terminal)
     }
 
-    /// IDM/MOBIL with the normal driver (MODEL.md §6).
+    /// The authors' rollout ego (`simulation_setup.jl`): lane changes by MOBIL with the normal
+    /// driver in the continuous case, towards the exit lane whenever safe in the exit case
+    /// (`IDMLaneSeekingSolver`) (MODEL.md §6).
     fn rollout_action(&self, state: &Scene, legal: ActionMask) -> Action {
-        rule_based_action(
-            LaneChangeRule::Mobil,
-            state,
-            self.drivers,
-            self.model.params(),
-            legal,
-        )
+        let rule = match self.model.case() {
+            crate::model::Case::Continuous => LaneChangeRule::Mobil,
+            crate::model::Case::Exit => LaneChangeRule::ExitRight,
+        };
+        rule_based_action(rule, state, self.drivers, self.model.params(), legal)
+    }
+
+    /// A rollout step drives the ego as a fixed IDM — the normal driver, `v_set = v_des`,
+    /// `T = 1.5 s` — whatever the ACC setpoint was: the authors' rollout policy acts on the
+    /// acceleration directly (`DeterministicBehaviorPolicy` on a non-semantic action space).
+    fn rollout_step(&self, state: &mut Scene, rng: &mut Rng) -> Option<(f32, bool)> {
+        let legal = self.legal_actions(state);
+        if legal.is_empty() {
+            return None;
+        }
+        let action = self.rollout_action(state, legal);
+        let p = self.model.params();
+        let fixed = crate::scene::AccState {
+            v_set: p.v_des,
+            t_set: crate::params::DriverParams::NORMAL.t_set,
+        };
+        let t = self
+            .model
+            .step_with_acc(state, self.drivers, action, fixed, rng);
+        Some((t.reward, t.terminal))
     }
 
     fn gamma(&self) -> f32 {
@@ -437,6 +457,9 @@ where
                 u < acc
             })
             .unwrap_or(most_visited)
+    } else if matches!(config.selection, Selection::Uct { .. }) {
+        // Standard MCTS decides by the highest Q (`MCTS.jl`); PUCT by the visit counts.
+        tree.highest_q().unwrap_or(most_visited)
     } else {
         most_visited
     };
