@@ -351,6 +351,9 @@ enum Command {
         /// Agent driving the ego.
         #[arg(long, value_enum, default_value_t = AgentKind::IdmMobil)]
         agent: AgentKind,
+        /// Model preset.
+        #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+        model: ModelArg,
         /// Where to write the error plot (SVG).
         #[arg(long, default_value = "belief-error.svg")]
         out: PathBuf,
@@ -385,6 +388,9 @@ enum Command {
         /// Forward pass of mcts-nn [default: i8, the deployed path].
         #[arg(long, value_enum)]
         net: Option<NetKind>,
+        /// Model preset.
+        #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+        model: ModelArg,
         /// Also draw the first run as SVG.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -477,6 +483,9 @@ enum Command {
         /// Forward pass of mcts-nn [default: i8, the deployed path].
         #[arg(long, value_enum)]
         net: Option<NetKind>,
+        /// Model preset.
+        #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+        model: ModelArg,
         /// Output SVG file.
         #[arg(long)]
         out: PathBuf,
@@ -674,13 +683,14 @@ fn train(a: TrainArgs) -> Result<(), String> {
 
 fn run_scenario(
     name: ScenarioKind,
+    preset: Preset,
     agent: AgentKind,
     seeds: std::ops::Range<u64>,
     opts: &AgentOptions,
     out: Option<PathBuf>,
     json: bool,
 ) -> Result<(), String> {
-    let sc = name.build().map_err(|e| e.to_string())?;
+    let sc = name.build_with(preset).map_err(|e| e.to_string())?;
     let p = sc.model.params();
     let (mut runs, mut solved) = (Vec::new(), 0usize);
     if !json && agent.is_search() {
@@ -757,14 +767,14 @@ fn run_scenario(
 }
 
 fn run_belief(
-    case: Case,
+    model: GenerativeModel,
     seed: u64,
     episode: u64,
     agent: AgentKind,
     out: PathBuf,
     json: bool,
 ) -> Result<(), String> {
-    let model = GenerativeModel::paper(case);
+    let case = model.case();
     let mut a = agent.build();
     let trace = run_belief_episode(&model, a.as_mut(), episode_seed(seed, episode))
         .map_err(|e| e.to_string())?;
@@ -1016,9 +1026,17 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             episode,
             agent,
+            model,
             out,
             json,
-        } => run_belief(case.into(), seed, episode, agent, out, json),
+        } => run_belief(
+            GenerativeModel::preset(model.into(), case.into()),
+            seed,
+            episode,
+            agent,
+            out,
+            json,
+        ),
         Command::Scenario {
             name,
             agent,
@@ -1027,12 +1045,13 @@ fn run(cli: Cli) -> Result<(), String> {
             iterations,
             belief,
             net,
+            model,
             out,
             json,
         } => {
             let end = seed.checked_add(runs).ok_or("--seed + --runs overflows")?;
             let opts = search_options(agent, iterations, belief, net)?;
-            run_scenario(name, agent, seed..end, &opts, out, json)
+            run_scenario(name, model.into(), agent, seed..end, &opts, out, json)
         }
         Command::Eval {
             case,
@@ -1130,10 +1149,11 @@ fn run(cli: Cli) -> Result<(), String> {
             iterations,
             belief,
             net,
+            model,
             out,
         } => {
             let case: Case = case.into();
-            let model = GenerativeModel::paper(case);
+            let model = GenerativeModel::preset(model.into(), case);
             let es = episode_seed(seed, episode);
             let (scene, drivers) = initial_state(case, model.params(), es);
             let opts = search_options(agent, iterations, belief, net)?;

@@ -22,7 +22,7 @@
 //! "slow down, then right" ego solved 4 of 5. `tests/tests/scenarios.rs` asserts both on seeds 0–7.
 
 use zerodrive_core::scene::{AccState, Drivers, Scene, VehicleState};
-use zerodrive_core::{Case, DriverParams, Error, GenerativeModel, Params};
+use zerodrive_core::{Case, DriverParams, Error, GenerativeModel, Params, Preset};
 
 use crate::agents::Agent;
 use crate::episode::{AgentError, EpisodeResult, run_from};
@@ -68,8 +68,14 @@ impl ScenarioKind {
         }
     }
 
-    /// Builds the scenario.
+    /// Builds the scenario on the `paper-text` model.
     pub fn build(self) -> Result<Scenario, Error> {
+        self.build_with(Preset::PaperText)
+    }
+
+    /// Builds the scenario on the model of `preset` (the same vehicles and drivers; the ACC
+    /// starts from the setpoint of a normal driver either way, as the paper's scenarios do).
+    pub fn build_with(self, preset: Preset) -> Result<Scenario, Error> {
         let timid = DriverParams::TIMID;
         match self {
             ScenarioKind::DoubleLaneChange => {
@@ -81,7 +87,7 @@ impl ScenarioKind {
                 ];
                 let params = Params {
                     episode_steps: 20,
-                    ..Params::default()
+                    ..Params::preset(preset, Case::Continuous)
                 };
                 Ok(Scenario {
                     kind: self,
@@ -91,7 +97,7 @@ impl ScenarioKind {
                 })
             }
             ScenarioKind::ExitSpecial => {
-                let params = Params::default();
+                let params = Params::preset(preset, Case::Exit);
                 let v = 21.0;
                 let x0 = params.x_exit - 300.0;
                 let ego = VehicleState::in_lane(x0, v, 3);
