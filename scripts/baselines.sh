@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # Evaluates the three rule-based baselines on both cases (100 episodes, seed 1); writes
 # results/baselines/<case>-<agent>.json (the reference lines of the figures and RESULTS.md's
-# baseline rows) and prints each as one JSON line.
+# baseline rows) and prints each as one JSON line. MODEL=authors runs the authors' model preset
+# instead and writes results/authors/baselines/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+model="${MODEL:-paper-text}"
+dir=results/baselines; [ "$model" = paper-text ] || dir="results/$model/baselines"
 cargo build --release -q
-mkdir -p results/baselines
+mkdir -p "$dir"
 for c in continuous exit; do
   for a in idm idm-mobil exit-idm; do
-    ./target/release/zerodrive eval --case "$c" --agent "$a" --episodes 100 --seed 1 --json \
-      | tee "results/baselines/$c-$a.json"
+    ./target/release/zerodrive eval --case "$c" --agent "$a" --episodes 100 --seed 1 --model "$model" --json \
+      | tee "$dir/$c-$a.json"
   done
 done
