@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Retrains both cases on the `authors` model preset (M9), the same Algorithm 2 settings as the
-# shipped paper-text networks (RESULTS.md "Training"). Resumable: run it again after a kill and
-# each case continues from its last checkpoint. Runs for hours on 2 cores; not part of CI.
+# shipped paper-text networks (RESULTS.md "Training") except that the periodic evaluations run
+# omniscient only (the particle filter on the authors' 19-car roads made them a third of the run;
+# the chosen network is evaluated with it afterwards). Resumable: run it again after a kill and
+# each case continues from its last checkpoint; raise EXIT_SAMPLES / CONTINUOUS_SAMPLES to
+# continue a finished run further. Runs for hours on 2 cores; not part of CI.
 #   scripts/train-authors.sh            # both cases, exit first
 #   scripts/train-authors.sh continuous # one case
 set -euo pipefail
@@ -13,13 +16,13 @@ cp target/release/zerodrive "$bin"
 cases=("${@:-exit continuous}")
 for case in ${cases[@]}; do
   case "$case" in
-    exit) samples=300000 ;;
-    continuous) samples=200000 ;;
+    exit) samples=${EXIT_SAMPLES:-150000} ;;
+    continuous) samples=${CONTINUOUS_SAMPLES:-150000} ;;
     *) echo "unknown case $case" >&2; exit 2 ;;
   esac
   out="runs/authors-$case"
   resume=()
   [[ -f "$out/checkpoint.safetensors" ]] && resume=(--resume)
-  echo "== $case: $bin train --case $case --model authors --out $out --samples $samples --seed 1 ${resume[*]}"
-  "$bin" train --case "$case" --model authors --out "$out" --samples "$samples" --seed 1 "${resume[@]}"
+  echo "== $case: $bin train --case $case --model authors --out $out --samples $samples --seed 1 --eval-beliefs omniscient ${resume[*]}"
+  "$bin" train --case "$case" --model authors --out "$out" --samples "$samples" --seed 1 --eval-beliefs omniscient "${resume[@]}"
 done
