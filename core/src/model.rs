@@ -241,8 +241,8 @@ impl GenerativeModel {
         let p = &self.params;
         // Nothing moves longitudinally before the integration at the end of the step: one order
         // of the vehicles serves every lane query of the lateral and the longitudinal phase.
-        let order = Order::of(scene);
-        self.surrounding_lane_changes(scene, drivers, &order);
+        let mut order = Order::of(scene);
+        self.surrounding_lane_changes(scene, drivers, &mut order);
         self.longitudinal(scene, drivers, &order, rng);
 
         let (reward, terminal) = self.reward(scene, lane_change_started);
@@ -305,7 +305,7 @@ impl GenerativeModel {
     }
 
     /// Step 2: lane changes of the surrounding vehicles.
-    fn surrounding_lane_changes(&self, scene: &mut Scene, drivers: &Drivers, order: &Order) {
+    fn surrounding_lane_changes(&self, scene: &mut Scene, drivers: &Drivers, order: &mut Order) {
         for i in 1..scene.len() {
             let car = *scene.vehicle(i);
             let dir = if car.is_between_lanes() {
@@ -316,6 +316,7 @@ impl GenerativeModel {
             };
             if let Some(dir) = dir {
                 scene.vehicle_mut(i).shift_lateral(dir);
+                order.moved_laterally(i, scene.vehicle(i));
             }
         }
     }

@@ -420,15 +420,24 @@ impl LaneQueries for Scene {
     }
 }
 
-/// The vehicles of a scene sorted by the strict order (x, index), and each one's rank in it.
-/// Valid while no vehicle moves longitudinally — lane changes do not change it — so the
-/// generative model computes it once per step for all of the step's lane queries.
+/// The vehicles of a scene sorted by the strict order (x, index), each one's rank in it, and
+/// per lane the ranks of the vehicles occupying it as a bit set — so a lane query is a mask and
+/// a bit scan. Valid while no vehicle moves longitudinally; a lateral move is recorded with
+/// [`Order::moved_laterally`]. The generative model computes it once per step for all of the
+/// step's lane queries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Order {
     sorted: [u8; N_MAX + 1],
     rank: [u8; N_MAX + 1],
     len: u8,
+    /// Bit `k` of `lanes[l]`: the vehicle of rank `k` occupies lane `l`.
+    lanes: [u32; LANES as usize],
 }
+
+const _: () = assert!(
+    N_MAX + 1 <= 32,
+    "the lane masks hold one bit per vehicle in a u32"
+);
 
 impl Order {
     /// The order of `scene`'s vehicles (insertion sort: at most 21 of them).
@@ -454,10 +463,30 @@ impl Order {
         for (k, &i) in sorted.iter().enumerate().take(n) {
             rank[i as usize] = k as u8;
         }
-        Self {
+        let mut order = Self {
             sorted,
             rank,
             len: n as u8,
+            lanes: [0; LANES as usize],
+        };
+        for i in 0..n {
+            order.moved_laterally(i, scene.vehicle(i));
+        }
+        order
+    }
+
+    /// Records that vehicle `i` now has the lateral position of `v` (its lane masks).
+    pub fn moved_laterally(&mut self, i: usize, v: &VehicleState) {
+        let Some(&k) = self.rank.get(i).filter(|_| i < self.len as usize) else {
+            return;
+        };
+        let bit = 1u32 << k;
+        for (lane, mask) in self.lanes.iter_mut().enumerate() {
+            if v.occupies(lane as u8) {
+                *mask |= bit;
+            } else {
+                *mask &= !bit;
+            }
         }
     }
 
@@ -490,18 +519,27 @@ impl LaneQueries for Ordered<'_> {
         params: &Params,
         ahead: bool,
     ) -> Option<Neighbour> {
-        let order = self.order.rear_to_front();
-        let k = self.order.rank.get(r).map_or(0, |&k| k as usize);
-        let fits = |&&j: &&u8| {
-            let j = j as usize;
-            j != r && Some(j) != skip && self.scene.vehicle(j).occupies(lane)
-        };
+        let order = self.order;
+        let len = order.len as usize;
+        let rank_of = |i: usize| (i < len).then(|| order.rank[i] as u32);
+        let k = rank_of(r).unwrap_or(0);
+        // The lane's vehicles by rank, without r and skip.
+        let mut m = order.lanes.get(lane as usize).copied().unwrap_or(0) & !(1u32 << k);
+        if let Some(ks) = skip.and_then(rank_of) {
+            m &= !(1u32 << ks);
+        }
+        // Nearest ahead: the lowest rank above k; behind: the highest below k.
         let found = if ahead {
-            order.get(k + 1..).and_then(|s| s.iter().find(fits))
+            let above = m & (u32::MAX << (k + 1));
+            (above != 0).then(|| above.trailing_zeros())
         } else {
-            order.get(..k).and_then(|s| s.iter().rev().find(fits))
+            let below = m & ((1u32 << k) - 1);
+            (below != 0).then(|| 31 - below.leading_zeros())
         };
-        found.map(|&j| self.scene.neighbour(r, j as usize, ahead, params))
+        found.map(|rank| {
+            self.scene
+                .neighbour(r, order.sorted[rank as usize] as usize, ahead, params)
+        })
     }
 }
 
@@ -566,15 +604,24 @@ mod tests {
             let ego = car(&mut rng);
             let others: heapless::Vec<VehicleState, N_MAX> =
                 (0..n).map(|_| car(&mut rng)).collect();
-            let s = Scene::new(ego, AccState::NORMAL, &others).unwrap();
-            let order = Order::of(&s);
+            let mut s = Scene::new(ego, AccState::NORMAL, &others).unwrap();
+            let mut order = Order::of(&s);
+            // Lateral moves after the order was taken, recorded as the model records them.
+            for i in 0..s.len() {
+                let v = *s.vehicle(i);
+                if rng.below(3) == 0 && v.half_lane > 0 && v.half_lane < MAX_HALF_LANE {
+                    s.vehicle_mut(i).half_lane = v.half_lane + 1 - 2 * (rng.below(2) as u8);
+                    order.moved_laterally(i, s.vehicle(i));
+                }
+            }
+            let s = s;
             let walk = Ordered {
                 scene: &s,
                 order: &order,
             };
             for r in 0..s.len() {
                 for lane in 0..LANES {
-                    for skip in [None, Some(0), Some(1), Some(n / 2 + 1)] {
+                    for skip in [None, Some(0), Some(1), Some(n / 2 + 1), Some(N_MAX + 5)] {
                         for ahead in [true, false] {
                             assert_eq!(
                                 walk.nearest_in_lane(r, lane, skip, &p, ahead),
