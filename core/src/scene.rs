@@ -435,7 +435,7 @@ pub struct Order {
 }
 
 const _: () = assert!(
-    N_MAX + 1 <= 32,
+    N_MAX < 32,
     "the lane masks hold one bit per vehicle in a u32"
 );
 

@@ -283,8 +283,10 @@ fn ecu_link_refuses_out_of_order_requests() {
 }
 
 /// Logs committed in `tests/fixtures`, recorded by the planner as it was before the core's
-/// `Controller` existed (commit 372040e): replaying them through today's controller, in process
-/// and through the ECU process, shows that wrapping changed no decision.
+/// `Controller` existed (commit 372040e; the standard-MCTS one re-recorded after M9's correction
+/// of standard MCTS, see the folder's README): replaying them through today's controller, in
+/// process and through the ECU process, shows that wrapping and the speed work changed no
+/// decision.
 #[test]
 fn committed_logs_from_before_the_controller_replay_bit_exactly() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
