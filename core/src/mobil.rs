@@ -108,6 +108,46 @@ fn as_idm_leader(n: Option<Neighbour>) -> Option<Leader> {
     n.map(|l| Leader { gap: l.gap, v: l.v })
 }
 
+/// What both directions of a change of vehicle `r` share: its leader in its own lane, and the
+/// old follower's gain `ã_o − a_o` (none without an old follower).
+#[derive(Clone, Copy)]
+struct OwnLane {
+    leader: Option<Leader>,
+    follower_gain: Option<f32>,
+}
+
+/// [`OwnLane`] of vehicle `r`, centred in `lane`.
+fn own_lane<Q: LaneQueries + ?Sized>(
+    lanes: &Q,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+    lane: u8,
+) -> OwnLane {
+    let scene = lanes.scene();
+    let follower_gain = lanes.follower_in_lane(r, lane, None, params).map(|o| {
+        let a_o = idm_towards(
+            scene,
+            drivers,
+            params,
+            o.index,
+            Some(as_leader_of(scene, r, o)),
+        );
+        let a_o_new = idm_towards(
+            scene,
+            drivers,
+            params,
+            o.index,
+            lanes.leader_in_lane(o.index, lane, Some(r), params),
+        );
+        a_o_new - a_o
+    });
+    OwnLane {
+        leader: as_idm_leader(lanes.leader_in_lane(r, lane, None, params)),
+        follower_gain,
+    }
+}
+
 /// The surroundings of vehicle `r` for a change in direction `dir` (`+1` left, `-1` right).
 /// `None` when `r` is between lanes or the target is off the road.
 pub fn surroundings<Q: LaneQueries + ?Sized>(
@@ -117,17 +157,34 @@ pub fn surroundings<Q: LaneQueries + ?Sized>(
     r: usize,
     dir: i8,
 ) -> Option<Surroundings> {
+    let me = lanes.scene().vehicle(r);
+    if me.is_between_lanes() || target_lane(me.half_lane, dir).is_none() {
+        return None;
+    }
+    let own = own_lane(lanes, drivers, params, r, me.half_lane / 2);
+    side(lanes, drivers, params, r, dir, &own)
+}
+
+/// The lane a change in direction `dir` from the centre of `half_lane` goes to, if on the road.
+fn target_lane(half_lane: u8, dir: i8) -> Option<u8> {
+    let target_half = half_lane as i16 + 2 * dir as i16;
+    (0..=MAX_HALF_LANE as i16)
+        .contains(&target_half)
+        .then_some((target_half / 2) as u8)
+}
+
+/// [`surroundings`] for one direction, the own-lane part given.
+fn side<Q: LaneQueries + ?Sized>(
+    lanes: &Q,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+    dir: i8,
+    own: &OwnLane,
+) -> Option<Surroundings> {
     let scene = lanes.scene();
     let me = scene.vehicle(r);
-    if me.is_between_lanes() {
-        return None;
-    }
-    let target_half = me.half_lane as i16 + 2 * dir as i16;
-    if !(0..=MAX_HALF_LANE as i16).contains(&target_half) {
-        return None;
-    }
-    let (lane, target) = (me.half_lane / 2, (target_half / 2) as u8);
-    let leader_own = as_idm_leader(lanes.leader_in_lane(r, lane, None, params));
+    let target = target_lane(me.half_lane, dir)?;
     let target_leader = lanes.leader_in_lane(r, target, None, params);
     let leader_target = as_idm_leader(target_leader);
     let target_follower = lanes.follower_in_lane(r, target, None, params);
@@ -152,26 +209,12 @@ pub fn surroundings<Q: LaneQueries + ?Sized>(
         new_follower_accel = Some(a_n_new);
         follower_gain += a_n_new - a_n;
     }
-    if let Some(o) = lanes.follower_in_lane(r, lane, None, params) {
-        let a_o = idm_towards(
-            scene,
-            drivers,
-            params,
-            o.index,
-            Some(as_leader_of(scene, r, o)),
-        );
-        let a_o_new = idm_towards(
-            scene,
-            drivers,
-            params,
-            o.index,
-            lanes.leader_in_lane(o.index, lane, Some(r), params),
-        );
-        follower_gain += a_o_new - a_o;
+    if let Some(g) = own.follower_gain {
+        follower_gain += g;
     }
     Some(Surroundings {
         v: me.v,
-        leader_own,
+        leader_own: own.leader,
         leader_target,
         new_follower_accel,
         follower_gain,
@@ -179,6 +222,22 @@ pub fn surroundings<Q: LaneQueries + ?Sized>(
         room,
         ties_left: params.authors(),
     })
+}
+
+/// Both sides' surroundings of vehicle `r`, right (`-1`) first, with the own-lane part found
+/// once: the same values as [`surroundings`] per side.
+pub fn both_sides_in<Q: LaneQueries + ?Sized>(
+    lanes: &Q,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+) -> [Option<Surroundings>; 2] {
+    let me = lanes.scene().vehicle(r);
+    if me.is_between_lanes() {
+        return [None, None];
+    }
+    let own = own_lane(lanes, drivers, params, r, me.half_lane / 2);
+    [-1i8, 1].map(|dir| side(lanes, drivers, params, r, dir, &own))
 }
 
 impl Surroundings {
@@ -220,7 +279,7 @@ pub fn both_sides(
     params: &Params,
     r: usize,
 ) -> [Option<Surroundings>; 2] {
-    [-1i8, 1].map(|dir| surroundings(scene, drivers, params, r, dir))
+    both_sides_in(scene, drivers, params, r)
 }
 
 /// MOBIL's decision for vehicle `r`: `Some(dir)` to start a change, `None` to stay.
@@ -236,7 +295,7 @@ pub fn decide_in<Q: LaneQueries + ?Sized>(
     params: &Params,
     r: usize,
 ) -> Option<i8> {
-    let sides = [-1i8, 1].map(|dir| surroundings(lanes, drivers, params, r, dir));
+    let sides = both_sides_in(lanes, drivers, params, r);
     decide_with(&sides, &drivers.driver(lanes.scene(), r, params))
 }
 
