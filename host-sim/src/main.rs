@@ -113,6 +113,9 @@ enum Command {
         /// What the planner's tree nodes keep of a scene (recorded in the log's header).
         #[arg(long, value_enum, default_value_t = NodeKind::Exact)]
         nodes: NodeKind,
+        /// Model preset of the drive and of the planner (recorded in the log's header).
+        #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+        model: ModelArg,
         /// Output file.
         #[arg(long)]
         out: PathBuf,
@@ -861,6 +864,7 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             iterations,
             nodes,
+            model,
             out,
         } => {
             let agent = AgentKind::from(agent);
@@ -877,6 +881,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 source_commit: zerodrive_sim::weights_io::source_commit(),
                 frames: None, // counted by `record`
                 nodes: nodes.name().into(),
+                model: Preset::from(model).name().into(),
             };
             let n = zerodrive_sim::hil::record_with_progress(&header, &out, true)?;
             eprintln!("wrote {} ({n} frames)", out.display());

@@ -24,6 +24,7 @@ fn header(episodes: u64) -> LogHeader {
         source_commit: "test".into(),
         frames: None,
         nodes: "exact".into(),
+        model: "paper-text".into(),
     }
 }
 
@@ -120,6 +121,40 @@ fn compact_node_logs_replay_with_compact_nodes() {
     };
     let e = record(&bad, &dir.join("bad.zdlog")).unwrap_err();
     assert!(e.contains("node kind"), "{e}");
+}
+
+/// A log of the `authors` preset records its model and replays on it; an unknown model is a
+/// clear error, and the committed fixtures (version 1 to 3 headers) read as `paper-text`.
+#[test]
+fn the_model_preset_is_recorded_and_replayed() {
+    let dir = scratch("model");
+    let path = dir.join("authors.zdlog");
+    let h = LogHeader {
+        model: "authors".into(),
+        ..header(1)
+    };
+    let frames = record(&h, &path).unwrap();
+    let (read, _) = read_log(&mut Cursor::new(&std::fs::read(&path).unwrap())).unwrap();
+    assert_eq!(read.model, "authors");
+    for via in [Via::Inproc, Via::Ecu] {
+        let r = replay(&path, via, &exe()).unwrap();
+        assert_eq!((r.frames, r.mismatches), (frames, 0), "{via:?}");
+    }
+    let bad = LogHeader {
+        model: "paper".into(),
+        ..header(1)
+    };
+    let e = record(&bad, &dir.join("bad.zdlog")).unwrap_err();
+    assert!(e.contains("unknown model"), "{e}");
+    let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
+    for name in [
+        "exit-mcts-nn-i8-n2000-seed1.zdlog",
+        "exit-mcts-n300-seed3.zdlog",
+    ] {
+        let bytes = std::fs::read(fixtures.join(name)).unwrap();
+        let (h, _) = read_log(&mut Cursor::new(&bytes)).unwrap();
+        assert_eq!(h.model, "paper-text", "{name}");
+    }
 }
 
 #[test]

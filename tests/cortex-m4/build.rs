@@ -137,7 +137,9 @@ fn main() {
             setup.search
         )
     };
+    let preset = format!("Preset::{:?}", setup.model.params().preset);
     let _ = writeln!(out, "pub const CASE: Case = {case};");
+    let _ = writeln!(out, "pub const PRESET: Preset = {preset};");
     let _ = writeln!(out, "pub const SEARCH: SearchConfig = {search};");
     let _ = writeln!(out, "pub const NETWORK: EvaluatorKind = {network};");
     let _ = writeln!(out, "pub const ITERATIONS: u32 = {};", header.iterations);

@@ -71,8 +71,10 @@ impl EcuPlanner {
             ("mcts-nn", "f32") => (SearchConfig::MCTS_NN, EvaluatorKind::BakedF32),
             (a, n) => return Err(format!("no planner for agent {a:?} with net {n:?}")),
         };
+        let preset = zerodrive_core::Preset::from_name(&h.model)
+            .ok_or_else(|| format!("unknown model {:?} (authors or paper-text)", h.model))?;
         Ok(Setup {
-            model: GenerativeModel::paper(case),
+            model: GenerativeModel::preset(preset, case),
             network,
             search,
             seed: 0,

@@ -11,8 +11,9 @@
 //! are refused before anything is allocated. The same framing carries the request/response link
 //! of `zerodrive ecu` ([`super::ecu`]), so a bench speaks one format.
 //!
-//! Version 1 logs (no frame count in the header) and version 2 logs (no node kind: exact) are
-//! still read; a version 1 log cut exactly at a frame boundary cannot be told from a complete one.
+//! Version 1 logs (no frame count in the header), version 2 logs (no node kind: exact) and
+//! version 3 logs (no model preset: `paper-text`) are still read; a version 1 log cut exactly at a
+//! frame boundary cannot be told from a complete one.
 //!
 //! Every failure is a [`LogError`] that names the frame (0 = the header), never a panic.
 
@@ -24,8 +25,8 @@ use zerodrive_core::scene::{AccState, VehicleState};
 
 /// Magic bytes at the start of a log.
 pub const MAGIC: [u8; 8] = *b"ZDLOG\0\0\0";
-/// Format version this build writes (it also reads versions 1 and 2).
-pub const VERSION: u16 = 3;
+/// Format version this build writes (it also reads versions 1 to 3).
+pub const VERSION: u16 = 4;
 /// Largest frame payload accepted (bytes).
 pub const MAX_FRAME: u32 = 1 << 20;
 
@@ -51,6 +52,34 @@ pub struct LogHeader {
     /// What the planner's tree nodes keep of a scene: `exact` or `compact` (version 3; older
     /// logs are `exact`).
     pub nodes: String,
+    /// The model preset the planner plans with: `paper-text` or `authors` (version 4; older logs
+    /// are `paper-text`).
+    pub model: String,
+}
+
+/// The header as version 3 wrote it: version 2's, then the node kind.
+#[derive(Deserialize)]
+struct LogHeaderV3 {
+    v2: LogHeaderV2,
+    nodes: String,
+}
+
+impl From<LogHeaderV3> for LogHeader {
+    fn from(h: LogHeaderV3) -> Self {
+        let v1 = h.v2.v1;
+        Self {
+            case: v1.case,
+            agent: v1.agent,
+            net: v1.net,
+            iterations: v1.iterations,
+            seed: v1.seed,
+            episodes: v1.episodes,
+            source_commit: v1.source_commit,
+            frames: h.v2.frames,
+            nodes: h.nodes,
+            model: zerodrive_core::Preset::PaperText.name().into(),
+        }
+    }
 }
 
 /// The header as version 2 wrote it: version 1's, then the frame count (postcard lays a nested
@@ -63,18 +92,11 @@ struct LogHeaderV2 {
 
 impl From<LogHeaderV2> for LogHeader {
     fn from(h: LogHeaderV2) -> Self {
-        let v1 = h.v1;
-        Self {
-            case: v1.case,
-            agent: v1.agent,
-            net: v1.net,
-            iterations: v1.iterations,
-            seed: v1.seed,
-            episodes: v1.episodes,
-            source_commit: v1.source_commit,
-            frames: h.frames,
+        LogHeaderV3 {
+            v2: h,
             nodes: "exact".into(),
         }
+        .into()
     }
 }
 
@@ -433,6 +455,9 @@ pub fn read_header<R: Read>(r: &mut R) -> Result<LogHeader, LogError> {
             .map(LogHeader::from)
             .ok_or(missing),
         2 => read_frame::<_, LogHeaderV2>(r, 0)?
+            .map(LogHeader::from)
+            .ok_or(missing),
+        3 => read_frame::<_, LogHeaderV3>(r, 0)?
             .map(LogHeader::from)
             .ok_or(missing),
         VERSION => read_frame(r, 0)?.ok_or(missing),

@@ -21,8 +21,8 @@ use std::process::{Command, Stdio};
 use std::time::Instant;
 
 use serde::Serialize;
+use zerodrive_core::Action;
 use zerodrive_core::rng::splitmix64;
-use zerodrive_core::{Action, Case, GenerativeModel};
 
 use crate::agents::{Agent, AgentInput, fallback_action};
 use crate::budget::Spread;
@@ -97,13 +97,11 @@ pub fn record_with_progress(
     if header.episodes == 0 {
         return Err("--episodes must be at least 1: a log of no episode checks nothing".into());
     }
-    let case = match header.case.as_str() {
-        "exit" => Case::Exit,
-        _ => Case::Continuous,
-    };
-    let model = GenerativeModel::paper(case);
+    let ecu = EcuPlanner::new(header)?;
+    // The drive is simulated on the model the planner plans with.
+    let model = EcuPlanner::setup(header)?.model;
     let mut rec = Recorder {
-        ecu: EcuPlanner::new(header)?,
+        ecu,
         frames: Vec::new(),
         episode: 0,
         step: 0,

@@ -23,17 +23,17 @@ use core::fmt::Write as _;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use heapless::{String, Vec};
-use zerodrive_core::controller::Setup;
 #[cfg(compact_nodes)]
 use zerodrive_core::controller::CompactPaperController as Deployed;
 #[cfg(not(compact_nodes))]
 use zerodrive_core::controller::PaperController as Deployed;
+use zerodrive_core::controller::Setup;
 use zerodrive_core::network::Features;
 use zerodrive_core::network::baked;
 use zerodrive_core::observation::{Observation, ObservedVehicle};
-use zerodrive_core::search::{Budget, Decision, NoClock};
 use zerodrive_core::params::DriverParams;
 use zerodrive_core::scene::Drivers;
+use zerodrive_core::search::{Budget, Decision, NoClock};
 use zerodrive_core::{AccState, Action, Error, GenerativeModel, Rng, VehicleState};
 
 use clock::Counter;
@@ -80,7 +80,7 @@ mod log {
     use zerodrive_core::controller::EvaluatorKind;
     use zerodrive_core::observation::ObservedVehicle;
     use zerodrive_core::search::SearchConfig;
-    use zerodrive_core::{AccState, Case, VehicleState};
+    use zerodrive_core::{AccState, Case, Preset, VehicleState};
     include!(concat!(env!("OUT_DIR"), "/frames.rs"));
 }
 
@@ -196,6 +196,7 @@ fn main() -> ! {
     );
 
     let setup = Setup {
+        model: GenerativeModel::preset(log::PRESET, log::CASE),
         network: log::NETWORK,
         search: log::SEARCH,
         ..Setup::deployed(log::CASE, 0)
@@ -310,7 +311,7 @@ fn main() -> ! {
 
     // One int8 forward pass on the densest scene, averaged over repeats.
     if let Some(last) = log::WORST.first().and_then(|w| w.steps.last()) {
-        let model = GenerativeModel::paper(log::CASE);
+        let model = GenerativeModel::preset(log::PRESET, log::CASE);
         if let Ok(scene) = observation(last, 0).and_then(|o| o.to_scene(model.params())) {
             let net = baked::i8_network(log::CASE);
             let features = Features::of(&scene, model.params(), log::CASE);
