@@ -172,6 +172,9 @@ pub struct BudgetOptions {
     pub iterations: u32,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Model preset of the recorded drives and of the planner (the constructed worst cases
+    /// are the same scenes either way).
+    pub model: zerodrive_core::Preset,
 }
 
 fn time_case(
@@ -250,7 +253,7 @@ pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
     if opts.iterations == 0 {
         return Err("--iterations must be at least 1".into());
     }
-    let model = GenerativeModel::paper(opts.case);
+    let model = GenerativeModel::preset(opts.model, opts.case);
     let p = *model.params();
     let mut cases = constructed(opts.case);
     let constructed_scenes = cases.len();

@@ -168,6 +168,9 @@ enum Command {
         /// Print one JSON object on stdout.
         #[arg(long)]
         json: bool,
+        /// Model preset of the recorded drives and of the planner.
+        #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+        model: ModelArg,
     },
     /// Planner RAM at the paper's parameters, network flash, and the measured stack of one
     /// worst-case decision.
@@ -932,6 +935,7 @@ fn run(cli: Cli) -> Result<(), String> {
             net,
             margin,
             iterations,
+            model,
             json,
         } => {
             let opts = zerodrive_sim::budget::BudgetOptions {
@@ -941,6 +945,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 margin,
                 iterations,
                 progress: true,
+                model: model.into(),
             };
             let r = zerodrive_sim::budget::run(&opts)?;
             output(json, &r, || r.table())
