@@ -210,6 +210,20 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
         Ok(())
     }
 
+    /// Switches to the model preset `preset` for the configured case (the evaluator and search
+    /// parameters stay), forgets the belief and reseeds with `seed`, as [`Self::configure`]
+    /// would. The baked networks were trained on [`Preset::PaperText`](crate::Preset); the
+    /// `authors` preset plans with them too, but the networks trained for it are not shipped yet.
+    pub fn set_preset(&mut self, preset: crate::Preset, seed: u64) -> Result<(), Error> {
+        self.check()?;
+        self.configure(Setup {
+            model: GenerativeModel::preset(preset, self.model.case()),
+            network: self.network,
+            search: *self.planner.config(),
+            seed,
+        })
+    }
+
     /// Starts a new episode: forgets the belief and restarts both random streams from `seed`.
     pub fn reseed(&mut self, seed: u64) -> Result<(), Error> {
         self.check()?;

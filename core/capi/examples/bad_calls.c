@@ -122,6 +122,20 @@ int main(void) {
   free(ma);
   free(mb);
 
+  /* Row 9: the model preset: an unknown one is refused, the authors' one decides. */
+  {
+    void *m = planner_memory(0);
+    ZdPlanner *p = NULL;
+    ZdDecision d9;
+    CHECK(9, zd_planner_init(m, size, 1, 7, &p) == ZD_STATUS_OK);
+    CHECK(9, zd_planner_set_model(p, 2, 7) == ZD_STATUS_INVALID_INPUT);
+    CHECK(9, zd_planner_set_model(NULL, 1, 7) == ZD_STATUS_NULL_POINTER);
+    CHECK(9, zd_planner_set_model(p, 1, 7) == ZD_STATUS_OK);
+    CHECK(9, zd_observe(p, &o) == ZD_STATUS_OK);
+    CHECK(9, zd_decide(p, 20, 0, NULL, NULL, &d9) == ZD_STATUS_OK && d9.iterations == 20);
+    free(m);
+  }
+
   /* Row 8: a released static planner's handle is refused until it is initialised again. */
   ZdPlanner *s = NULL;
   CHECK(8, zd_planner_init_static(1, 1, &s) == ZD_STATUS_OK);

@@ -151,6 +151,15 @@ enum ZdStatus zd_planner_init_static(uint8_t case_, uint64_t seed, struct ZdPlan
 // nothing) while a call on the static planner is running, `ZD_STATUS_OK` otherwise.
 enum ZdStatus zd_planner_release_static(void);
 
+// Switches the planner to model preset `model` — 0 the paper's text (what `zd_planner_init`
+// sets up), 1 the authors' simulator (docs/MODEL.md §7) — for its case, keeping the network and
+// the search parameters; forgets the belief and reseeds with `seed`, like a re-initialisation.
+// Any other `model` is `ZD_STATUS_INVALID_INPUT` and leaves the planner as it was.
+//
+// # Safety
+// `planner` must be a live handle.
+enum ZdStatus zd_planner_set_model(struct ZdPlanner *planner, uint8_t model, uint64_t seed);
+
 // Feeds one observation to the planner's particle filter. A refused observation leaves the
 // belief as it was.
 //

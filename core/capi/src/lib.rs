@@ -50,7 +50,7 @@ use zerodrive_core::controller::{PaperController, Setup};
 use zerodrive_core::observation::{Observation, ObservedVehicle};
 use zerodrive_core::scene::{AccState, N_MAX, VehicleState};
 use zerodrive_core::search::{Budget, Clock, NoClock, StopReason};
-use zerodrive_core::{Case, Error};
+use zerodrive_core::{Case, Error, Preset};
 
 /// Result of every call.
 #[repr(C)]
@@ -445,6 +445,35 @@ fn to_observation(o: &ZdObservation) -> Result<Observation, ZdStatus> {
     Observation::new(ego, acc, &vehicles[..count])
         .map(|obs| obs.with_sequence(o.sequence))
         .map_err(ZdStatus::from)
+}
+
+/// Switches the planner to model preset `model` — 0 the paper's text (what `zd_planner_init`
+/// sets up), 1 the authors' simulator (docs/MODEL.md §7) — for its case, keeping the network and
+/// the search parameters; forgets the belief and reseeds with `seed`, like a re-initialisation.
+/// Any other `model` is `ZD_STATUS_INVALID_INPUT` and leaves the planner as it was.
+///
+/// # Safety
+/// `planner` must be a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn zd_planner_set_model(
+    planner: *mut ZdPlanner,
+    model: u8,
+    seed: u64,
+) -> ZdStatus {
+    // SAFETY: forwarded contract.
+    let p = match unsafe { enter(planner) } {
+        Ok(p) => p,
+        Err(e) => return e,
+    };
+    let preset = match model {
+        0 => Preset::PaperText,
+        1 => Preset::Authors,
+        _ => return ZdStatus::InvalidInput,
+    };
+    match p.controller.set_preset(preset, seed) {
+        Ok(()) => ZdStatus::Ok,
+        Err(e) => e.into(),
+    }
 }
 
 /// Feeds one observation to the planner's particle filter. A refused observation leaves the
