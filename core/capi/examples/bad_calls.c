@@ -122,17 +122,17 @@ int main(void) {
   free(ma);
   free(mb);
 
-  /* Row 9: the model preset: an unknown one is refused, the authors' one decides. */
+  /* Row 16: the model preset: an unknown one is refused, the authors' one decides. */
   {
     void *m = planner_memory(0);
     ZdPlanner *p = NULL;
     ZdDecision d9;
-    CHECK(9, zd_planner_init(m, size, 1, 7, &p) == ZD_STATUS_OK);
-    CHECK(9, zd_planner_set_model(p, 2, 7) == ZD_STATUS_INVALID_INPUT);
-    CHECK(9, zd_planner_set_model(NULL, 1, 7) == ZD_STATUS_NULL_POINTER);
-    CHECK(9, zd_planner_set_model(p, 1, 7) == ZD_STATUS_OK);
-    CHECK(9, zd_observe(p, &o) == ZD_STATUS_OK);
-    CHECK(9, zd_decide(p, 20, 0, NULL, NULL, &d9) == ZD_STATUS_OK && d9.iterations == 20);
+    CHECK(16, zd_planner_init(m, size, 1, 7, &p) == ZD_STATUS_OK);
+    CHECK(16, zd_planner_set_model(p, 2, 7) == ZD_STATUS_INVALID_INPUT);
+    CHECK(16, zd_planner_set_model(NULL, 1, 7) == ZD_STATUS_NULL_POINTER);
+    CHECK(16, zd_planner_set_model(p, 1, 7) == ZD_STATUS_OK);
+    CHECK(16, zd_observe(p, &o) == ZD_STATUS_OK);
+    CHECK(16, zd_decide(p, 20, 0, NULL, NULL, &d9) == ZD_STATUS_OK && d9.iterations == 20);
     free(m);
   }
 
