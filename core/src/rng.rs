@@ -106,9 +106,6 @@ impl RngCore for Rng {
     fn fill_bytes(&mut self, dest: &mut [u8]) {
         self.inner.fill_bytes(dest)
     }
-    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), rand_core::Error> {
-        self.inner.try_fill_bytes(dest)
-    }
 }
 
 /// SplitMix64, a bijective 64-bit mixer: turns structured seeds into well-spread ones.

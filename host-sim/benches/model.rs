@@ -1,7 +1,9 @@
 //! Benchmarks of the traffic model: one generative-model step with 20 surrounding vehicles, and
 //! whole `idm-mobil` episodes of each case. Results go into BENCHMARKS.md.
 
-use criterion::{BatchSize, Criterion, black_box, criterion_group, criterion_main};
+use std::hint::black_box;
+
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use zerodrive_core::{Action, Case, GenerativeModel, Rng};
 use zerodrive_sim::agents::AgentKind;
 use zerodrive_sim::episode::{initial_state, run_episode};

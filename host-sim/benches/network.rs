@@ -1,7 +1,9 @@
 //! Benchmarks of the network: f32 and int8 forward passes (typical 8–15 vehicles in range, and
 //! the worst case of 20), and the size of the constants. The training step is in `train.rs`.
 
-use criterion::{BenchmarkId, Criterion, black_box, criterion_group, criterion_main};
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::network::{Features, NetworkWeights, baked};
 use zerodrive_core::{Case, GenerativeModel};

@@ -2,7 +2,9 @@
 //! standard MCTS on typical continuous-case scenes (initial states of validation seeds, never the
 //! evaluation seed), and the planner's size at the paper's parameters. Results: BENCHMARKS.md.
 
-use criterion::{BenchmarkId, Criterion, black_box, criterion_group, criterion_main};
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use zerodrive_core::scene::Scene;
 use zerodrive_core::search::{
     Budget, NoClock, Node, PaperPlanner, Planner, SearchConfig, UniformEvaluator,

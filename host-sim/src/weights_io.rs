@@ -88,7 +88,7 @@ pub fn to_safetensors(w: &NetworkWeights, calib: &ActivationRanges) -> Result<Ve
         .map(|(n, s, d)| TensorView::new(Dtype::F32, s.clone(), d).map(|v| (n.clone(), v)))
         .collect::<Result<_, _>>()
         .map_err(|e| e.to_string())?;
-    safetensors::serialize(views, &None::<HashMap<String, String>>).map_err(|e| e.to_string())
+    safetensors::serialize(views, None::<HashMap<String, String>>).map_err(|e| e.to_string())
 }
 
 /// Parses a weights file (the same checks as the build).

@@ -109,7 +109,11 @@ fn dense_scene(between: bool) -> (Scene, Drivers) {
                 continue; // the ego's place
             }
             let mut car = VehicleState::in_lane(x, 21.0 + 0.5 * lane as f32, lane);
-            if between && (slot + lane as usize) % 2 == 0 && lane + 1 < LANES && x.abs() > 30.0 {
+            if between
+                && (slot + lane as usize).is_multiple_of(2)
+                && lane + 1 < LANES
+                && x.abs() > 30.0
+            {
                 car.half_lane += 1;
                 car.lane_change = if slot % 2 == 0 { 1 } else { -1 };
             }
@@ -157,7 +161,7 @@ pub fn constructed(case: Case) -> Vec<TimingCase> {
     // Observed speeds jump by ±9 m/s each step: no particle predicts that, every track reseeds.
     for (k, s) in degenerate.iter_mut().enumerate() {
         for v in s.observation.vehicles.iter_mut() {
-            v.vx = if (k + v.id as usize) % 2 == 0 {
+            v.vx = if (k + v.id as usize).is_multiple_of(2) {
                 28.0
             } else {
                 10.0

@@ -3,7 +3,8 @@
 
 use zerodrive_core::search::planner::run_search;
 use zerodrive_core::search::{
-    Budget, NoClock, Node, Planner, Problem, SearchConfig, SearchState, Tree, UniformEvaluator,
+    Budget, NoClock, Node, Planner, Problem, SearchConfig, SearchState, Selection, Tree,
+    UniformEvaluator,
 };
 use zerodrive_core::{Action, ActionMask, Case, GenerativeModel, Rng, Scene};
 use zerodrive_sim::episode::initial_state;
@@ -73,9 +74,20 @@ fn search(config: SearchConfig, n: u32) -> (zerodrive_core::search::Decision, f3
     (d, tree.root().unwrap().q[Action::Left.index()])
 }
 
+/// Standard MCTS with an exploration constant on this toy's return scale. UCT on the raw `Q`
+/// (Eq. (2)) needs `c_uct` of the order of the returns' spread: with the paper's 0.1 (made for the
+/// highway's returns, 20 ± a few tenths) it sticks with the first action that returned something
+/// here, where returns span 0–10.
+fn standard_mcts_for_the_toy() -> SearchConfig {
+    SearchConfig {
+        selection: Selection::Uct { c_uct: 2.0 },
+        ..SearchConfig::STANDARD_MCTS
+    }
+}
+
 #[test]
 fn finds_the_optimum_and_concentrates_visits() {
-    for config in [SearchConfig::MCTS_NN, SearchConfig::STANDARD_MCTS] {
+    for config in [SearchConfig::MCTS_NN, standard_mcts_for_the_toy()] {
         let (small, _) = search(config, 30);
         let (large, q_left) = search(config, 2000);
         assert_eq!(large.action, Action::Left, "{config:?}: {:?}", large.visits);

@@ -56,7 +56,8 @@ fn corrupt(edit: impl Fn(&mut Vec<(String, Vec<usize>, Vec<u8>)>)) -> String {
             )
         })
         .collect();
-    let bytes = safetensors::serialize(views, &None).unwrap();
+    let bytes =
+        safetensors::serialize(views, None::<std::collections::HashMap<String, String>>).unwrap();
     from_safetensors(&bytes).unwrap_err()
 }
 

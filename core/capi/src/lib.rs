@@ -281,7 +281,7 @@ pub unsafe extern "C" fn zd_planner_init(
     if length < size_of::<ZdPlanner>() {
         return ZdStatus::BufferTooSmall;
     }
-    if (memory as usize) % align_of::<ZdPlanner>() != 0 {
+    if !(memory as usize).is_multiple_of(align_of::<ZdPlanner>()) {
         return ZdStatus::Misaligned;
     }
     if case > 1 {
@@ -404,7 +404,7 @@ unsafe fn enter<'a>(p: *mut ZdPlanner) -> Result<Entered<'a>, ZdStatus> {
 fn check_ptr<T>(p: *const T) -> Result<(), ZdStatus> {
     if p.is_null() {
         Err(ZdStatus::NullPointer)
-    } else if (p as usize) % align_of::<T>() != 0 {
+    } else if !(p as usize).is_multiple_of(align_of::<T>()) {
         Err(ZdStatus::Misaligned)
     } else {
         Ok(())

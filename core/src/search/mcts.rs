@@ -300,19 +300,19 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
         self.clear();
         let root = self.push(state, 0.0, false).ok_or(Error::ZeroCapacity)?;
         self.evaluate_node(root, 0, state, problem, evaluator, config, rng, work);
-        if config.training {
-            if let Some(node) = self.get_mut(0) {
-                let mut eta = [0.0f32; Action::COUNT];
-                for a in node.legal.iter() {
-                    eta[a.index()] = rng.gamma(config.dirichlet_beta);
-                }
-                let eta = mask_prior(&eta, node.legal);
-                let eps = config.dirichlet_epsilon;
-                for a in node.legal.iter() {
-                    let k = a.index();
-                    let p = (1.0 - eps) * St::load_prior(node.prior[k]) + eps * eta[k];
-                    node.prior[k] = St::store_prior(p);
-                }
+        if config.training
+            && let Some(node) = self.get_mut(0)
+        {
+            let mut eta = [0.0f32; Action::COUNT];
+            for a in node.legal.iter() {
+                eta[a.index()] = rng.gamma(config.dirichlet_beta);
+            }
+            let eta = mask_prior(&eta, node.legal);
+            let eps = config.dirichlet_epsilon;
+            for a in node.legal.iter() {
+                let k = a.index();
+                let p = (1.0 - eps) * St::load_prior(node.prior[k]) + eps * eta[k];
+                node.prior[k] = St::store_prior(p);
             }
         }
         Ok(())

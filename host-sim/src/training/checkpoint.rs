@@ -99,7 +99,7 @@ impl Checkpoint {
             ),
             ("replay_head".to_string(), memory.head().to_string()),
         ]);
-        let file = safetensors::serialize(views, &Some(meta)).map_err(|e| e.to_string())?;
+        let file = safetensors::serialize(views, Some(meta)).map_err(|e| e.to_string())?;
         let tmp = path.with_extension("tmp");
         std::fs::write(&tmp, file).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
         std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
