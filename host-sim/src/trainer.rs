@@ -31,7 +31,8 @@ pub struct TrainConfig {
     pub learning_rate: f32,
     /// Momentum `μ`.
     pub momentum: f32,
-    /// Discount `γ` (the value target is `z·(1−γ)`).
+    /// Discount `γ` (the value target is `z·(1−γ)`); the model's (`Params::gamma`) by default, so
+    /// the constant lives in one place.
     pub gamma: f32,
 }
 
@@ -43,7 +44,7 @@ impl Default for TrainConfig {
             c3: 1e-4,
             learning_rate: 0.01,
             momentum: 0.9,
-            gamma: 0.95,
+            gamma: zerodrive_core::Params::default().gamma,
         }
     }
 }
