@@ -262,7 +262,7 @@ fn authors_can_stop_behind_leader(scene: &Scene, params: &Params, target: Option
 
 /// The authors' ego lane-change pruning (`no_crash_model.jl`, `is_safe`), for a change from the
 /// centre of a lane into `target`: the ego can stop behind the nearest vehicle ahead in its own
-/// and the target lane ([`authors_can_stop_behind_leader`]); the nearest vehicle ahead in either
+/// and the target lane (`authors_can_stop_behind_leader`); the nearest vehicle ahead in either
 /// lane is more than `min_lane_change_gap` (one car length) away; and *every* vehicle behind in
 /// either lane is more than that away and could still stop behind the ego (max safe acceleration
 /// defined and at least `−b_max + 1`). No IDM test: the authors' pruning is kinematic.
