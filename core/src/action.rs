@@ -157,22 +157,21 @@ pub fn apply_acc(acc: AccState, action: Action, params: &Params) -> AccState {
 /// A time gap rounded to the ACC's grid `{T_min, T_min + ΔT, …, T_max}`; `None` (no leader, or
 /// standing still) counts as an infinite gap and gives `T_max`.
 pub fn time_gap_on_grid(gap_s: Option<f32>, params: &Params) -> f32 {
-    match gap_s {
-        Some(t) if t.is_finite() => {
-            let k = libm::roundf((t - params.t_set_min) / params.t_set_step).max(0.0);
-            (params.t_set_min + k * params.t_set_step).min(params.t_set_max)
-        }
-        _ => params.t_set_max,
-    }
+    gap_on_grid(gap_s, params, libm::roundf)
 }
 
 /// A time gap rounded *down* to the ACC's grid and clamped to it (the authors' `ACC` reset after a
 /// lane change, `no_crash_model.jl`: `floor(T + 0.5) − 0.5` on the 0.5/1.5/2.5 s grid); `None`
 /// gives `T_max`.
 pub fn time_gap_on_grid_below(gap_s: Option<f32>, params: &Params) -> f32 {
+    gap_on_grid(gap_s, params, libm::floorf)
+}
+
+/// The grid value `round` picks for a time gap, clamped to the grid; `None` gives `T_max`.
+fn gap_on_grid(gap_s: Option<f32>, params: &Params, round: fn(f32) -> f32) -> f32 {
     match gap_s {
         Some(t) if t.is_finite() => {
-            let k = libm::floorf((t - params.t_set_min) / params.t_set_step).max(0.0);
+            let k = round((t - params.t_set_min) / params.t_set_step).max(0.0);
             (params.t_set_min + k * params.t_set_step).min(params.t_set_max)
         }
         _ => params.t_set_max,

@@ -22,30 +22,12 @@ pub fn initial_state(case: Case, params: &Params, episode_seed: u64) -> (Scene, 
     if params.authors() {
         return authors_initial_state(case, params, episode_seed);
     }
-    let mut rng = seeds::rng(episode_seed, Stream::Initial);
-    let lane = match case {
-        Case::Continuous => rng.below(LANES as u32) as u8,
-        Case::Exit => LANES - 1,
-    };
-    let ego = VehicleState::in_lane(0.0, params.ego_initial_speed, lane);
-    let mut scene = Scene {
-        ego,
-        acc: AccState::NORMAL,
-        others: Default::default(),
-        terminal: false,
-    };
+    let (mut rng, mut scene, sampler) = warm_up_start(case, params, episode_seed);
     let mut drivers = Drivers::default();
     // The warm-up has no exit: it must never become terminal. The callers hold a validated
     // model, so these constructors only fall back to the paper's values on invalid `params`.
     let model = GenerativeModel::new(*params, Case::Continuous)
         .unwrap_or_else(|_| GenerativeModel::paper(Case::Continuous));
-    let sampler = DriverSampler::new(
-        params.copula_rho,
-        DriverParams::TIMID,
-        DriverParams::AGGRESSIVE,
-    )
-    .unwrap_or_else(|_| DriverSampler::paper());
-
     for _ in 0..params.n_init {
         if scene.others.len() < N_MAX {
             let driver = sampler.sample(&mut rng);
@@ -60,6 +42,30 @@ pub fn initial_state(case: Case, params: &Params, episode_seed: u64) -> (Scene, 
     }
     scene.acc = AccState::NORMAL;
     (scene, drivers)
+}
+
+/// What both warm-ups start from: the episode's initial stream (its first draw picks the
+/// continuous case's lane), the ego alone at `v_x,0` under the normal setpoint, and the copula.
+fn warm_up_start(case: Case, params: &Params, episode_seed: u64) -> (Rng, Scene, DriverSampler) {
+    let mut rng = seeds::rng(episode_seed, Stream::Initial);
+    let lane = match case {
+        Case::Continuous => rng.below(LANES as u32) as u8,
+        Case::Exit => LANES - 1,
+    };
+    let scene = Scene {
+        ego: VehicleState::in_lane(0.0, params.ego_initial_speed, lane),
+        acc: AccState::NORMAL,
+        others: Default::default(),
+        terminal: false,
+    };
+    // The callers hold a validated model, so this only falls back on invalid `params`.
+    let sampler = DriverSampler::new(
+        params.copula_rho,
+        DriverParams::TIMID,
+        DriverParams::AGGRESSIVE,
+    )
+    .unwrap_or_else(|_| DriverSampler::paper());
+    (rng, scene, sampler)
 }
 
 /// Vehicles of the authors' road besides the ego (`parameters.jl`: `nb_cars = 20` with the ego).
@@ -78,17 +84,7 @@ pub const AUTHORS_CARS: usize = 19;
 /// positive. The ACC then starts from [`Params::initial_acc`] and every `x` is shifted so that the
 /// ego is at 0.
 pub fn authors_initial_state(case: Case, params: &Params, episode_seed: u64) -> (Scene, Drivers) {
-    let mut rng = seeds::rng(episode_seed, Stream::Initial);
-    let lane = match case {
-        Case::Continuous => rng.below(LANES as u32) as u8,
-        Case::Exit => LANES - 1,
-    };
-    let mut scene = Scene {
-        ego: VehicleState::in_lane(0.0, params.ego_initial_speed, lane),
-        acc: AccState::NORMAL,
-        others: Default::default(),
-        terminal: false,
-    };
+    let (mut rng, mut scene, sampler) = warm_up_start(case, params, episode_seed);
     let mut drivers = Drivers::default();
     // The warm-up ego is the normal driver (`relax.jl`: `BehaviorSolver(NORMAL, …)`).
     let warm_up_params = Params {
@@ -97,12 +93,6 @@ pub fn authors_initial_state(case: Case, params: &Params, episode_seed: u64) -> 
     };
     let model = GenerativeModel::new(warm_up_params, Case::Continuous)
         .unwrap_or_else(|_| GenerativeModel::paper(Case::Continuous));
-    let sampler = DriverSampler::new(
-        params.copula_rho,
-        DriverParams::TIMID,
-        DriverParams::AGGRESSIVE,
-    )
-    .unwrap_or_else(|_| DriverSampler::paper());
     for _ in 0..params.n_init {
         model.step_unchecked(&mut scene, &drivers, Action::Keep, &mut rng);
         authors_delete_far_cars(&mut scene, &mut drivers, params);
