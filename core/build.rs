@@ -54,11 +54,12 @@ fn emit_case(out: &mut String, case: &str, file: &weights_format::WeightsFile) {
         out,
         "pub static {upper}_F32: NetworkWeights = NetworkWeights {{"
     );
-    for ((name, _, inp), (w, b)) in weights_format::LAYERS.iter().zip(&file.layers) {
+    for (layer, (w, b)) in weights_format::LAYERS.iter().zip(&file.layers) {
         let _ = writeln!(
             out,
-            "    {name}: Dense {{ weight: {}, bias: {} }},",
-            float_rows(w, *inp),
+            "    {}: Dense {{ weight: {}, bias: {} }},",
+            layer.name,
+            float_rows(w, layer.inputs),
             floats(b)
         );
     }
@@ -77,25 +78,15 @@ fn emit_case(out: &mut String, case: &str, file: &weights_format::WeightsFile) {
         .iter()
         .map(|r| quantize::activation_params(r[0], r[1]))
         .collect();
-    // (input activation, output activation or head) per layer, as in from_f32.
-    let wiring: [(usize, Option<usize>); 8] = [
-        (0, Some(1)),
-        (1, Some(2)),
-        (2, Some(3)),
-        (3, Some(4)),
-        (4, Some(5)),
-        (5, None),
-        (4, Some(6)),
-        (6, None),
-    ];
     let _ = writeln!(out, "/// int8 network of the {case} case.");
     let _ = writeln!(
         out,
         "pub static {upper}_I8: QuantizedNetwork = QuantizedNetwork {{"
     );
-    for (((name, o, inp), (w, b)), (a_in, a_out)) in
-        weights_format::LAYERS.iter().zip(&file.layers).zip(wiring)
-    {
+    for (layer, (w, b)) in weights_format::LAYERS.iter().zip(&file.layers) {
+        // Each layer reads and writes the points the table wires it to, as in from_f32.
+        let (name, o, inp) = (layer.name, &layer.out, &layer.inputs);
+        let (a_in, a_out) = (layer.input_point, layer.output_point);
         let (mut wq, mut bq, mut m, mut r, mut sc) = (
             vec![0i8; o * inp],
             vec![0i32; *o],
@@ -163,6 +154,7 @@ fn main() {
     println!("cargo:rerun-if-env-changed=ZERODRIVE_WEIGHTS_DIR");
     println!("cargo:rerun-if-changed=weights_format.rs");
     println!("cargo:rerun-if-changed=src/network/quantize.rs");
+    println!("cargo:rerun-if-changed=src/network/layers.rs");
     let manifest =
         PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let dir = std::env::var_os("ZERODRIVE_WEIGHTS_DIR")
@@ -198,7 +190,7 @@ fn main() {
             let zero = weights_format::WeightsFile {
                 layers: weights_format::LAYERS
                     .iter()
-                    .map(|(_, o, i)| (vec![0.0; o * i], vec![0.0; *o]))
+                    .map(|l| (vec![0.0; l.out * l.inputs], vec![0.0; l.out]))
                     .collect(),
                 calibration: vec![[0.0, 1.0]; weights_format::CALIBRATION.len()],
             };

@@ -1,35 +1,18 @@
 // The exported weights file format, shared by core/build.rs and the tests (`#[path]`), so the
 // build and the tests refuse exactly the same files. std only: it never enters the core proper.
 //
-// A file `weights/<case>.safetensors` holds little-endian f32 tensors:
-//   <layer>.weight  [out, in]   for layer in slot1 slot2 dense1 dense2 policy1 policy2 value1 value2
+// A file `weights/<case>.safetensors` holds little-endian f32 tensors, for each layer and
+// calibration point of the layer table (src/network/layers.rs, included below):
+//   <layer>.weight  [out, in]
 //   <layer>.bias    [out]
-//   calib.<point>   [2]         (min, max) for point in slot_input slot1 dense1_input dense1
-//                               dense2 policy1 value1 — the int8 calibration ranges
+//   calib.<point>   [2]         (min, max) — the int8 calibration ranges
 // Extra tensors are refused, so a typo in a name cannot silently drop a layer.
 
-/// Layer names and `(out, in)` shapes, in forward order.
-pub const LAYERS: [(&str, usize, usize); 8] = [
-    ("slot1", 32, 4),
-    ("slot2", 32, 32),
-    ("dense1", 64, 39),
-    ("dense2", 64, 64),
-    ("policy1", 32, 64),
-    ("policy2", 5, 32),
-    ("value1", 32, 64),
-    ("value2", 1, 32),
-];
+#[path = "src/network/layers.rs"]
+#[allow(dead_code)]
+pub mod layers;
 
-/// Calibration points, in order.
-pub const CALIBRATION: [&str; 7] = [
-    "slot_input",
-    "slot1",
-    "dense1_input",
-    "dense1",
-    "dense2",
-    "policy1",
-    "value1",
-];
+pub use layers::{CALIBRATION_POINTS as CALIBRATION, LAYERS};
 
 /// A validated weights file: per layer `(weight row-major, bias)`, and the calibration ranges.
 pub struct WeightsFile {
@@ -76,7 +59,8 @@ pub fn parse(bytes: &[u8]) -> Result<WeightsFile, String> {
         .map_err(|e| format!("not a valid safetensors file: {e}"))?;
     let mut expected = Vec::new();
     let mut layers = Vec::new();
-    for (name, out, inp) in LAYERS {
+    for layer in LAYERS {
+        let (name, out, inp) = (layer.name, layer.out, layer.inputs);
         let w = read_tensor(&st, &format!("{name}.weight"), &[out, inp])?;
         let b = read_tensor(&st, &format!("{name}.bias"), &[out])?;
         layers.push((w, b));

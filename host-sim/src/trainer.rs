@@ -15,7 +15,8 @@
 use candle_core::{D, DType, Device, Tensor, Var};
 use zerodrive_core::Action;
 use zerodrive_core::network::features::{EGO_FEATURES, SLOT_FEATURES, SLOTS};
-use zerodrive_core::network::weights::{Dense, NetworkWeights};
+use zerodrive_core::network::layers::LAYERS;
+use zerodrive_core::network::weights::{LayerRef, NetworkWeights};
 use zerodrive_core::network::{Features, NetworkOutput};
 
 /// Loss weights and optimiser settings (MODEL.md §5).
@@ -113,34 +114,21 @@ pub struct Trainer {
     config: TrainConfig,
 }
 
-fn to_vars<const O: usize, const I: usize>(d: &Dense<O, I>) -> candle_core::Result<(Var, Var)> {
+fn to_vars(l: &LayerRef<'_>) -> candle_core::Result<(Var, Var)> {
     let dev = Device::Cpu;
-    let w = Tensor::from_slice(d.weight.as_flattened(), (O, I), &dev)?;
-    let b = Tensor::from_slice(&d.bias, O, &dev)?;
+    let w = Tensor::from_slice(l.weight, (l.spec.out, l.spec.inputs), &dev)?;
+    let b = Tensor::from_slice(l.bias, l.spec.out, &dev)?;
     Ok((Var::from_tensor(&w)?, Var::from_tensor(&b)?))
 }
 
-fn from_tensors<const O: usize, const I: usize>(
-    (w, b): (&Tensor, &Tensor),
-    d: &mut Dense<O, I>,
-) -> candle_core::Result<()> {
-    let wv: Vec<f32> = w.flatten_all()?.to_vec1()?;
-    d.weight.as_flattened_mut().copy_from_slice(&wv);
-    d.bias.copy_from_slice(&b.to_vec1::<f32>()?);
-    Ok(())
-}
-
-/// Eight (weight, bias) pairs in the core's layer order → the core's layout.
+/// (weight, bias) pairs in the layer table's order → the core's layout.
 fn to_weights(p: &[(&Tensor, &Tensor)]) -> candle_core::Result<NetworkWeights> {
     let mut w = NetworkWeights::ZERO;
-    from_tensors(p[0], &mut w.slot1)?;
-    from_tensors(p[1], &mut w.slot2)?;
-    from_tensors(p[2], &mut w.dense1)?;
-    from_tensors(p[3], &mut w.dense2)?;
-    from_tensors(p[4], &mut w.policy1)?;
-    from_tensors(p[5], &mut w.policy2)?;
-    from_tensors(p[6], &mut w.value1)?;
-    from_tensors(p[7], &mut w.value2)?;
+    for (l, (wt, b)) in w.layers_mut().into_iter().zip(p) {
+        l.weight
+            .copy_from_slice(&wt.flatten_all()?.to_vec1::<f32>()?);
+        l.bias.copy_from_slice(&b.to_vec1::<f32>()?);
+    }
     Ok(w)
 }
 
@@ -154,16 +142,11 @@ fn dense(x: &Tensor, (w, b): &(Var, Var), relu: bool) -> candle_core::Result<Ten
 impl Trainer {
     /// A trainer starting from `init`.
     pub fn new(init: &NetworkWeights, config: TrainConfig) -> candle_core::Result<Self> {
-        let params = vec![
-            to_vars(&init.slot1)?,
-            to_vars(&init.slot2)?,
-            to_vars(&init.dense1)?,
-            to_vars(&init.dense2)?,
-            to_vars(&init.policy1)?,
-            to_vars(&init.policy2)?,
-            to_vars(&init.value1)?,
-            to_vars(&init.value2)?,
-        ];
+        let params = init
+            .layers()
+            .iter()
+            .map(to_vars)
+            .collect::<candle_core::Result<Vec<_>>>()?;
         let velocity = params
             .iter()
             .map(|(w, b)| Ok((w.as_tensor().zeros_like()?, b.as_tensor().zeros_like()?)))
@@ -175,19 +158,29 @@ impl Trainer {
         })
     }
 
+    /// A layer's variables, by its name in the layer table.
+    fn layer(&self, name: &str) -> candle_core::Result<&(Var, Var)> {
+        LAYERS
+            .iter()
+            .position(|l| l.name == name)
+            .and_then(|k| self.params.get(k))
+            .ok_or_else(|| candle_core::Error::Msg(format!("no layer `{name}` in the table")))
+    }
+
     /// Policy logits `[B, 5]` and value logits `[B]`.
     pub fn forward(&self, slots: &Tensor, ego: &Tensor) -> candle_core::Result<(Tensor, Tensor)> {
-        let p = &self.params;
+        let p = |name| self.layer(name);
         let b = slots.dim(0)?;
         let x = slots.reshape((b * SLOTS, SLOT_FEATURES))?;
-        let h = dense(&dense(&x, &p[0], true)?, &p[1], true)?.reshape((b, SLOTS, ()))?;
+        let h =
+            dense(&dense(&x, p("slot1")?, true)?, p("slot2")?, true)?.reshape((b, SLOTS, ()))?;
         // Max-pool with the gradient to one slot: gather the first argmax.
         let idx = h.argmax_keepdim(1)?;
         let pooled = h.gather(&idx, 1)?.squeeze(1)?;
         let x = Tensor::cat(&[&pooled, ego], 1)?;
-        let d = dense(&dense(&x, &p[2], true)?, &p[3], true)?;
-        let logits = dense(&dense(&d, &p[4], true)?, &p[5], false)?;
-        let value = dense(&dense(&d, &p[6], true)?, &p[7], false)?.squeeze(1)?;
+        let d = dense(&dense(&x, p("dense1")?, true)?, p("dense2")?, true)?;
+        let logits = dense(&dense(&d, p("policy1")?, true)?, p("policy2")?, false)?;
+        let value = dense(&dense(&d, p("value1")?, true)?, p("value2")?, false)?.squeeze(1)?;
         Ok((logits, value))
     }
 

@@ -8,7 +8,7 @@ use std::path::Path;
 use safetensors::tensor::{Dtype, TensorView};
 use serde::Serialize;
 use zerodrive_core::network::int8::QuantizedNetwork;
-use zerodrive_core::network::weights::{Dense, NetworkWeights};
+use zerodrive_core::network::weights::NetworkWeights;
 use zerodrive_core::network::{ActivationRanges, Features};
 use zerodrive_core::{Action, GenerativeModel};
 
@@ -19,33 +19,11 @@ use crate::seeds::{self, Stream, episode_seed};
 #[path = "../../core/weights_format.rs"]
 mod weights_format;
 
-fn layers(w: &NetworkWeights) -> [(&'static str, Vec<f32>, Vec<f32>); 8] {
-    fn flat<const O: usize, const I: usize>(d: &Dense<O, I>) -> (Vec<f32>, Vec<f32>) {
-        (d.weight.as_flattened().to_vec(), d.bias.to_vec())
-    }
-    let l = [
-        flat(&w.slot1),
-        flat(&w.slot2),
-        flat(&w.dense1),
-        flat(&w.dense2),
-        flat(&w.policy1),
-        flat(&w.policy2),
-        flat(&w.value1),
-        flat(&w.value2),
-    ];
-    let names = NetworkWeights::LAYER_NAMES;
-    let mut it = l.into_iter();
-    core::array::from_fn(|k| {
-        let (a, b) = it.next().unwrap_or_default();
-        (names[k], a, b)
-    })
-}
-
 /// Every weight and bias in the file's order, as one flat vector (checkpoints store this).
 pub fn flatten(w: &NetworkWeights) -> Vec<f32> {
-    layers(w)
+    w.layers()
         .into_iter()
-        .flat_map(|(_, weight, bias)| weight.into_iter().chain(bias))
+        .flat_map(|l| l.weight.iter().chain(l.bias).copied())
         .collect()
 }
 
@@ -55,20 +33,14 @@ pub fn unflatten(xs: &[f32]) -> Option<NetworkWeights> {
         return None;
     }
     let mut w = NetworkWeights::ZERO;
-    let mut at = 0;
-    let mut take = |dst: &mut [f32]| {
-        dst.copy_from_slice(&xs[at..at + dst.len()]);
-        at += dst.len();
-    };
-    macro_rules! fill {
-        ($($layer:ident),*) => {$(
-            take(w.$layer.weight.as_flattened_mut());
-            take(&mut w.$layer.bias);
-        )*};
+    let mut rest = xs;
+    for l in w.layers_mut() {
+        for dst in [l.weight, l.bias] {
+            let (head, tail) = rest.split_at(dst.len());
+            dst.copy_from_slice(head);
+            rest = tail;
+        }
     }
-    fill!(
-        slot1, slot2, dense1, dense2, policy1, policy2, value1, value2
-    );
     Some(w)
 }
 
@@ -76,9 +48,14 @@ pub fn unflatten(xs: &[f32]) -> Option<NetworkWeights> {
 pub fn to_safetensors(w: &NetworkWeights, calib: &ActivationRanges) -> Result<Vec<u8>, String> {
     let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
     let bytes = |xs: &[f32]| xs.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
-    for ((name, weight, bias), (_, out, inp)) in layers(w).iter().zip(weights_format::LAYERS) {
-        tensors.push((format!("{name}.weight"), vec![out, inp], bytes(weight)));
-        tensors.push((format!("{name}.bias"), vec![out], bytes(bias)));
+    for l in w.layers() {
+        let (name, out) = (l.spec.name, l.spec.out);
+        tensors.push((
+            format!("{name}.weight"),
+            vec![out, l.spec.inputs],
+            bytes(l.weight),
+        ));
+        tensors.push((format!("{name}.bias"), vec![out], bytes(l.bias)));
     }
     for (point, r) in weights_format::CALIBRATION.iter().zip(calib.ranges) {
         tensors.push((format!("calib.{point}"), vec![2], bytes(&r)));
@@ -95,19 +72,11 @@ pub fn to_safetensors(w: &NetworkWeights, calib: &ActivationRanges) -> Result<Ve
 pub fn from_safetensors(bytes: &[u8]) -> Result<(NetworkWeights, ActivationRanges), String> {
     let file = weights_format::parse(bytes)?;
     let mut w = NetworkWeights::ZERO;
-    fn fill<const O: usize, const I: usize>(d: &mut Dense<O, I>, (wt, b): &(Vec<f32>, Vec<f32>)) {
-        d.weight.as_flattened_mut().copy_from_slice(wt);
-        d.bias.copy_from_slice(b);
+    // `parse` checked every tensor's shape against the same table.
+    for (l, (weight, bias)) in w.layers_mut().into_iter().zip(&file.layers) {
+        l.weight.copy_from_slice(weight);
+        l.bias.copy_from_slice(bias);
     }
-    let l = &file.layers;
-    fill(&mut w.slot1, &l[0]);
-    fill(&mut w.slot2, &l[1]);
-    fill(&mut w.dense1, &l[2]);
-    fill(&mut w.dense2, &l[3]);
-    fill(&mut w.policy1, &l[4]);
-    fill(&mut w.policy2, &l[5]);
-    fill(&mut w.value1, &l[6]);
-    fill(&mut w.value2, &l[7]);
     let mut calib = ActivationRanges::EMPTY;
     for (r, c) in calib.ranges.iter_mut().zip(&file.calibration) {
         *r = *c;
@@ -289,14 +258,21 @@ pub fn source_commit() -> String {
 mod tests {
     use super::*;
 
-    /// The file layout (shared with build.rs, which cannot see the core) and the core's own
-    /// layer and calibration lists must not drift apart.
+    /// The file layout (shared with build.rs, which cannot see the core) is the core's own
+    /// layer table, and flatten/unflatten are inverse.
     #[test]
     fn file_layout_matches_the_core() {
-        for (k, (name, out, inp)) in weights_format::LAYERS.iter().enumerate() {
-            assert_eq!(*name, NetworkWeights::LAYER_NAMES[k]);
-            assert_eq!((*out, *inp), NetworkWeights::LAYER_SHAPES[k]);
+        let w = NetworkWeights::initialised(3);
+        for (l, spec) in w.layers().iter().zip(weights_format::LAYERS) {
+            assert_eq!(
+                (l.spec.name, l.spec.out, l.spec.inputs),
+                (spec.name, spec.out, spec.inputs)
+            );
+            assert_eq!(l.weight.len(), spec.out * spec.inputs);
+            assert_eq!(l.bias.len(), spec.out);
         }
+        assert_eq!(unflatten(&flatten(&w)), Some(w));
+        assert_eq!(unflatten(&[0.0; 3]), None);
         assert_eq!(weights_format::CALIBRATION, ActivationRanges::NAMES);
     }
 }

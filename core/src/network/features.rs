@@ -18,10 +18,8 @@ use crate::model::Case;
 use crate::params::{DriverParams, Params};
 use crate::scene::{N_MAX, Scene};
 
-/// Number of ego features.
-pub const EGO_FEATURES: usize = 7;
-/// Number of features per vehicle slot.
-pub const SLOT_FEATURES: usize = 4;
+// Defined with the layer table, which the build script reads without the rest of the core.
+pub use super::layers::{EGO_FEATURES, SLOT_FEATURES};
 /// Number of vehicle slots.
 pub const SLOTS: usize = N_MAX;
 /// Length of ξ.

@@ -16,13 +16,16 @@
 //!   ([`requantize_shifted`]).
 
 use super::features::{EMPTY_SLOT, Features, SLOTS};
+use super::layers::{
+    ACTIONS, DENSE_WIDTH, DENSE1_IN, HEAD_WIDTH, SLOT_FEATURES, SLOT_WIDTH, with_layers,
+};
 use super::quantize::{
     ActivationQuant, INPUT_OFFSET, MAX_LAYER_INPUTS, activation_params, fold_zero_point,
     quantize_activation, quantize_layer, requant_shift, requantize_shifted,
 };
-use super::weights::{DENSE1_IN, Dense, NetworkWeights, SLOT_WIDTH};
+use super::weights::{Dense, NetworkWeights};
 use super::{ActivationRanges, NetworkOutput};
-use crate::action::{Action, ActionMask};
+use crate::action::ActionMask;
 use crate::model::Case;
 use crate::params::Params;
 use crate::scene::Scene;
@@ -185,48 +188,35 @@ fn pair_input<const IN: usize, const PAIRS: usize>(x: &[i8; IN]) -> [Pair; PAIRS
     p
 }
 
-/// The whole quantised network.
-#[derive(Clone, Debug, PartialEq)]
-pub struct QuantizedNetwork {
-    /// Per-slot layer 1.
-    pub slot1: QDense<SLOT_WIDTH, 4, 2>,
-    /// Per-slot layer 2.
-    pub slot2: QDense<SLOT_WIDTH, SLOT_WIDTH, { SLOT_WIDTH / 2 }>,
-    /// Shared dense layer 1.
-    pub dense1: QDense<64, DENSE1_IN, { DENSE1_IN.div_ceil(2) }>,
-    /// Shared dense layer 2.
-    pub dense2: QDense<64, 64, 32>,
-    /// Policy hidden layer.
-    pub policy1: QDense<32, 64, 32>,
-    /// Policy logits (dequantised).
-    pub policy2: QDense<{ Action::COUNT }, 32, 16>,
-    /// Value hidden layer.
-    pub value1: QDense<32, 64, 32>,
-    /// Value logit (dequantised).
-    pub value2: QDense<1, 32, 16>,
-    /// Activation parameters, in [`ActivationRanges::NAMES`] order.
-    pub activations: [ActivationQuant; 7],
+macro_rules! quantized_network {
+    ($($name:ident: $out:tt x $in:tt, $a_in:literal -> $a_out:expr, $doc:literal;)*) => {
+        /// The whole quantised network, one field per row of the layer table.
+        #[derive(Clone, Debug, PartialEq)]
+        pub struct QuantizedNetwork {
+            $(#[doc = $doc] pub $name: QDense<$out, $in, { ($in as usize).div_ceil(2) }>,)*
+            /// Activation parameters, in [`ActivationRanges::NAMES`] order.
+            pub activations: [ActivationQuant; 7],
+        }
+
+        impl QuantizedNetwork {
+            /// Quantises f32 weights with calibrated activation ranges; each layer reads and
+            /// writes the points the table wires it to.
+            pub fn from_f32(w: &NetworkWeights, ranges: &ActivationRanges) -> Self {
+                let a: [ActivationQuant; 7] = core::array::from_fn(|k| {
+                    activation_params(ranges.ranges[k][0], ranges.ranges[k][1])
+                });
+                let output = |point: Option<usize>| point.map(|k| a[k]);
+                Self {
+                    $($name: QDense::from_dense(&w.$name, a[$a_in], output($a_out)),)*
+                    activations: a,
+                }
+            }
+        }
+    };
 }
+with_layers!(quantized_network);
 
 impl QuantizedNetwork {
-    /// Quantises f32 weights with calibrated activation ranges.
-    pub fn from_f32(w: &NetworkWeights, ranges: &ActivationRanges) -> Self {
-        let a: [ActivationQuant; 7] =
-            core::array::from_fn(|k| activation_params(ranges.ranges[k][0], ranges.ranges[k][1]));
-        Self {
-            slot1: QDense::from_dense(&w.slot1, a[0], Some(a[1])),
-            // slot2 writes straight into dense1's input tensor (pooled slots + ego features).
-            slot2: QDense::from_dense(&w.slot2, a[1], Some(a[2])),
-            dense1: QDense::from_dense(&w.dense1, a[2], Some(a[3])),
-            dense2: QDense::from_dense(&w.dense2, a[3], Some(a[4])),
-            policy1: QDense::from_dense(&w.policy1, a[4], Some(a[5])),
-            policy2: QDense::from_dense(&w.policy2, a[5], None),
-            value1: QDense::from_dense(&w.value1, a[4], Some(a[6])),
-            value2: QDense::from_dense(&w.value2, a[6], None),
-            activations: a,
-        }
-    }
-
     /// The int8 forward pass.
     pub fn forward(&self, f: &Features) -> NetworkOutput {
         let a = &self.activations;

@@ -9,6 +9,7 @@
 //! embedding is computed once, not once per empty slot.
 //!
 //! - [`features`]: the input ξ.
+//! - [`layers`]: the layer table, the one description of the layers everything else derives from.
 //! - [`weights`]: the f32 weights as plain arrays (from RAM during training, or baked in).
 //! - [`quantize`]: the int8 arithmetic, shared with `build.rs`.
 //! - [`int8`]: the quantised network and its forward pass.
@@ -17,6 +18,7 @@
 pub mod baked;
 pub mod features;
 pub mod int8;
+pub mod layers;
 pub mod quantize;
 pub mod weights;
 
@@ -65,17 +67,8 @@ pub struct ActivationRanges {
 }
 
 impl ActivationRanges {
-    /// The quantisation points: slot input, slot1 output, pooled slots together with the ego
-    /// features (dense1's input is one tensor), dense1, dense2, policy1 and value1 outputs.
-    pub const NAMES: [&'static str; 7] = [
-        "slot_input",
-        "slot1",
-        "dense1_input",
-        "dense1",
-        "dense2",
-        "policy1",
-        "value1",
-    ];
+    /// The quantisation points ([`layers::CALIBRATION_POINTS`]).
+    pub const NAMES: [&'static str; 7] = layers::CALIBRATION_POINTS;
 
     /// Nothing seen yet.
     pub const EMPTY: Self = Self {

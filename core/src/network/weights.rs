@@ -1,18 +1,6 @@
-//! The network's weights (MODEL.md §5; architecture from the authors' code), as plain arrays.
-//!
-//! Layers, in forward order, with their tensor names in the exported safetensors file
-//! (`<name>.weight` of shape `[out, in]`, row-major, and `<name>.bias` of shape `[out]`):
-//!
-//! | name | shape | role |
-//! |---|---|---|
-//! | `slot1` | 32 × 4 | per-slot layer 1, ReLU (the paper's first 1-D convolution) |
-//! | `slot2` | 32 × 32 | per-slot layer 2, ReLU; then max-pool over the 20 slots |
-//! | `dense1` | 64 × 39 | on [pooled 32, ego 7], ReLU |
-//! | `dense2` | 64 × 64 | ReLU |
-//! | `policy1` | 32 × 64 | ReLU |
-//! | `policy2` | 5 × 32 | logits; softmax |
-//! | `value1` | 32 × 64 | ReLU |
-//! | `value2` | 1 × 32 | logit; sigmoid, × 1/(1−γ) |
+//! The network's weights (MODEL.md §5; architecture from the authors' code), as plain arrays:
+//! one [`Dense`] per row of the layer table ([`super::layers`]), which also gives each layer's
+//! shape, role and tensor names in the exported safetensors file.
 
 /// A dense layer `y = W·x + b` with `OUT` outputs and `IN` inputs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,79 +47,80 @@ impl<const OUT: usize, const IN: usize> Dense<OUT, IN> {
     }
 }
 
-/// Width of the per-slot layers and of the pooled vector.
-pub const SLOT_WIDTH: usize = 32;
-/// Width of the shared dense layers.
-pub const DENSE_WIDTH: usize = 64;
-/// Width of the head hidden layers.
-pub const HEAD_WIDTH: usize = 32;
-/// Input width of `dense1`: pooled slots then ego features.
-pub const DENSE1_IN: usize = SLOT_WIDTH + super::features::EGO_FEATURES;
+use super::layers::{ACTIONS, LAYER_COUNT, LAYERS, SLOT_FEATURES, with_layers};
+pub use super::layers::{DENSE_WIDTH, DENSE1_IN, HEAD_WIDTH, SLOT_WIDTH};
 
-/// Every weight of the network.
-#[derive(Clone, Debug, PartialEq)]
-pub struct NetworkWeights {
-    /// Per-slot layer 1.
-    pub slot1: Dense<SLOT_WIDTH, { super::features::SLOT_FEATURES }>,
-    /// Per-slot layer 2.
-    pub slot2: Dense<SLOT_WIDTH, SLOT_WIDTH>,
-    /// Shared dense layer 1.
-    pub dense1: Dense<DENSE_WIDTH, DENSE1_IN>,
-    /// Shared dense layer 2.
-    pub dense2: Dense<DENSE_WIDTH, DENSE_WIDTH>,
-    /// Policy head hidden layer.
-    pub policy1: Dense<HEAD_WIDTH, DENSE_WIDTH>,
-    /// Policy logits.
-    pub policy2: Dense<{ crate::action::Action::COUNT }, HEAD_WIDTH>,
-    /// Value head hidden layer.
-    pub value1: Dense<HEAD_WIDTH, DENSE_WIDTH>,
-    /// Value logit.
-    pub value2: Dense<1, HEAD_WIDTH>,
+/// One layer's weights seen through the layer table: its row, `W` row-major and `b`.
+#[derive(Clone, Copy, Debug)]
+pub struct LayerRef<'a> {
+    /// The table row (name, shape, wiring).
+    pub spec: &'static super::layers::Layer,
+    /// `W`, `out × in`, row-major.
+    pub weight: &'a [f32],
+    /// `b`.
+    pub bias: &'a [f32],
 }
 
-impl NetworkWeights {
-    /// All zeros (uniform policy, value 10).
-    pub const ZERO: Self = Self {
-        slot1: Dense::ZERO,
-        slot2: Dense::ZERO,
-        dense1: Dense::ZERO,
-        dense2: Dense::ZERO,
-        policy1: Dense::ZERO,
-        policy2: Dense::ZERO,
-        value1: Dense::ZERO,
-        value2: Dense::ZERO,
-    };
+/// [`LayerRef`], writable.
+#[derive(Debug)]
+pub struct LayerMut<'a> {
+    /// The table row (name, shape, wiring).
+    pub spec: &'static super::layers::Layer,
+    /// `W`, `out × in`, row-major.
+    pub weight: &'a mut [f32],
+    /// `b`.
+    pub bias: &'a mut [f32],
+}
 
-    /// Deterministic Glorot-uniform initialisation from `seed`: the starting point of training and
-    /// the `untrained` weights shipped before any training.
-    pub fn initialised(seed: u64) -> Self {
-        let mut rng = crate::rng::Rng::with_stream(seed, 0x1e7);
-        Self {
-            slot1: Dense::glorot(&mut rng),
-            slot2: Dense::glorot(&mut rng),
-            dense1: Dense::glorot(&mut rng),
-            dense2: Dense::glorot(&mut rng),
-            policy1: Dense::glorot(&mut rng),
-            policy2: Dense::glorot(&mut rng),
-            value1: Dense::glorot(&mut rng),
-            value2: Dense::glorot(&mut rng),
+macro_rules! network_weights {
+    ($($name:ident: $out:tt x $in:tt, $a_in:literal -> $a_out:expr, $doc:literal;)*) => {
+        /// Every weight of the network, one field per row of the layer table.
+        #[derive(Clone, Debug, PartialEq)]
+        pub struct NetworkWeights {
+            $(#[doc = $doc] pub $name: Dense<$out, $in>,)*
         }
-    }
 
-    /// The layer names in forward order, as in the exported file.
-    pub const LAYER_NAMES: [&'static str; 8] = [
-        "slot1", "slot2", "dense1", "dense2", "policy1", "policy2", "value1", "value2",
-    ];
+        impl NetworkWeights {
+            /// All zeros (uniform policy, value 10).
+            pub const ZERO: Self = Self { $($name: Dense::ZERO,)* };
 
-    /// `(out, in)` of each layer, in [`Self::LAYER_NAMES`] order.
-    pub const LAYER_SHAPES: [(usize, usize); 8] = [
-        (SLOT_WIDTH, super::features::SLOT_FEATURES),
-        (SLOT_WIDTH, SLOT_WIDTH),
-        (DENSE_WIDTH, DENSE1_IN),
-        (DENSE_WIDTH, DENSE_WIDTH),
-        (HEAD_WIDTH, DENSE_WIDTH),
-        (crate::action::Action::COUNT, HEAD_WIDTH),
-        (HEAD_WIDTH, DENSE_WIDTH),
-        (1, HEAD_WIDTH),
-    ];
+            /// Deterministic Glorot-uniform initialisation from `seed`, layer by layer in table
+            /// order: the starting point of training and the `untrained` weights shipped before
+            /// any training.
+            pub fn initialised(seed: u64) -> Self {
+                let mut rng = crate::rng::Rng::with_stream(seed, 0x1e7);
+                Self { $($name: Dense::glorot(&mut rng),)* }
+            }
+
+            /// Every layer, in table order.
+            pub fn layers(&self) -> [LayerRef<'_>; LAYER_COUNT] {
+                let mut k = 0;
+                [$({
+                    k += 1;
+                    LayerRef {
+                        spec: &LAYERS[k - 1],
+                        weight: self.$name.weight.as_flattened(),
+                        bias: &self.$name.bias,
+                    }
+                }),*]
+            }
+
+            /// Every layer, writable, in table order.
+            pub fn layers_mut(&mut self) -> [LayerMut<'_>; LAYER_COUNT] {
+                let mut k = 0;
+                [$({
+                    k += 1;
+                    LayerMut {
+                        spec: &LAYERS[k - 1],
+                        weight: self.$name.weight.as_flattened_mut(),
+                        bias: &mut self.$name.bias,
+                    }
+                }),*]
+            }
+        }
+    };
 }
+with_layers!(network_weights);
+
+// The table's policy width is the action count.
+const _: () = assert!(ACTIONS == crate::action::Action::COUNT);
