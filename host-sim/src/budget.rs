@@ -15,6 +15,7 @@
 //! operating system's interruptions, so it is only meaningful on a target), and with the mean
 //! iteration time of the slowest whole decision (the figure to size a budget by on a host).
 
+use crate::Result;
 use std::cell::RefCell;
 use std::time::Instant;
 
@@ -183,14 +184,14 @@ fn time_case(
     iterations: u32,
     network: EvaluatorKind,
     out: &mut Samples,
-) -> Result<(), String> {
+) -> Result<()> {
     let setup = Setup {
         model: *model,
         network,
         search: SearchConfig::MCTS_NN,
         seed: 1,
     };
-    let mut planner = host_controller(setup, iterations).map_err(|e| e.to_string())?;
+    let mut planner = host_controller(setup, iterations)?;
     let clock = HostClock::new();
     let (mut step_max, mut belief_max) = (0.0f64, 0.0f64);
     for (k, step) in c.steps.iter().enumerate() {
@@ -246,9 +247,9 @@ struct Samples {
 }
 
 /// Runs the budget measurement (single-threaded: one core, as on the ECU).
-pub fn run(opts: &BudgetOptions) -> Result<BudgetReport, String> {
+pub fn run(opts: &BudgetOptions) -> Result<BudgetReport> {
     if !(0.0..1.0).contains(&opts.margin) {
-        return Err(format!("--margin must be in [0, 1), got {}", opts.margin));
+        return Err(format!("--margin must be in [0, 1), got {}", opts.margin).into());
     }
     if opts.iterations == 0 {
         return Err("--iterations must be at least 1".into());

@@ -5,6 +5,7 @@
 //! Sized to finish in well under two minutes on a 2-core machine; the full 100-episode numbers are
 //! `zerodrive eval` and RESULTS.md.
 
+use crate::Result;
 use std::path::Path;
 
 use zerodrive_core::{Case, GenerativeModel};
@@ -48,7 +49,7 @@ struct Row {
 }
 
 /// Runs the demo, prints its table, and writes the SVG of episode 0 driven by MCTS/NN to `svg`.
-pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String, String> {
+pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String> {
     let model = GenerativeModel::paper(Case::Exit);
     let nn = AgentOptions {
         iterations: opts.iterations,
@@ -65,23 +66,18 @@ pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String, String> {
         ),
         (AgentKind::IdmMobil, "idm-mobil", AgentOptions::default()),
     ];
-    let scenario = ScenarioKind::ExitSpecial
-        .build()
-        .map_err(|e| e.to_string())?;
+    let scenario = ScenarioKind::ExitSpecial.build()?;
     let mut rows = Vec::new();
     for (kind, name, o) in &agents {
         let make = || {
             kind.build_opts(o, Case::Exit)
                 .unwrap_or_else(|_| kind.build())
         };
-        let s = evaluate(&model, name, make, opts.episodes, 1, true).map_err(|e| e.to_string())?;
+        let s = evaluate(&model, name, make, opts.episodes, 1, true)?;
         let mut solved = 0;
         for seed in 0..opts.scenario_runs {
             let mut a = make();
-            solved += scenario
-                .run(a.as_mut(), seed)
-                .map_err(|e| e.to_string())?
-                .solved as u64;
+            solved += scenario.run(a.as_mut(), seed)?.solved as u64;
         }
         rows.push(Row {
             agent: name.to_string(),
@@ -94,11 +90,8 @@ pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String, String> {
     }
     let es = episode_seed(1, 0);
     let (scene, drivers) = initial_state(Case::Exit, model.params(), es);
-    let mut a = AgentKind::MctsNn
-        .build_opts(&nn, Case::Exit)
-        .map_err(|e| e.to_string())?;
-    let r = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)
-        .map_err(|e| e.to_string())?;
+    let mut a = AgentKind::MctsNn.build_opts(&nn, Case::Exit)?;
+    let r = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)?;
     let title = format!(
         "exit case, mcts-nn (int8, particle filter), evaluation episode 0: {}",
         if r.success {

@@ -3,6 +3,7 @@
 //! Episodes run in parallel with rayon; results are gathered in episode order and reduced
 //! sequentially, so the summary is bit-identical for the same seed whatever the thread count.
 
+use crate::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -231,10 +232,10 @@ where
 
 impl Summary {
     /// An evaluation written by `zerodrive eval --json`.
-    pub fn read(path: &std::path::Path) -> Result<Self, String> {
+    pub fn read(path: &std::path::Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()).into())
     }
 
     /// A readable table of the summary.
@@ -312,12 +313,13 @@ pub struct Paired {
 
 /// Compares `a` and `b` episode by episode. Refuses summaries of different cases, seeds or
 /// episode counts, and ones without per-episode speeds (written before they were kept).
-pub fn paired(a: &Summary, b: &Summary) -> Result<Paired, String> {
+pub fn paired(a: &Summary, b: &Summary) -> Result<Paired> {
     if a.case != b.case || a.seed != b.seed || a.episodes != b.episodes {
         return Err(format!(
             "not the same episodes: {} seed {} × {} against {} seed {} × {}",
             a.case, a.seed, a.episodes, b.case, b.seed, b.episodes
-        ));
+        )
+        .into());
     }
     if a.episodes == 0 {
         return Err("the evaluations hold no episode: nothing to compare".into());
@@ -328,13 +330,15 @@ pub fn paired(a: &Summary, b: &Summary) -> Result<Paired, String> {
                 return Err(format!(
                     "the {} evaluation lacks episode_mean_speeds (rerun it to keep them)",
                     s.agent
-                ));
+                )
+                .into());
             }
             n if n != s.episodes => {
                 return Err(format!(
                     "the {} evaluation is damaged: {n} per-episode speeds for {} episodes",
                     s.agent, s.episodes
-                ));
+                )
+                .into());
             }
             _ => {}
         }
@@ -403,6 +407,7 @@ mod tests {
         assert!(
             paired(&a, &old)
                 .unwrap_err()
+                .to_string()
                 .contains("episode_mean_speeds")
         );
     }

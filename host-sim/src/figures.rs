@@ -11,6 +11,7 @@
 //!
 //! A missing input leaves its chart out with a note on stderr, never a made-up line.
 
+use crate::Result;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -60,7 +61,7 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-fn draw_chart<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart) -> Result<(), String>
+fn draw_chart<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -78,7 +79,7 @@ where
         ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
     if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
-        return Err(format!("{}: nothing to plot", c.title));
+        return Err(format!("{}: nothing to plot", c.title).into());
     }
     let pad = ((y1 - y0) * 0.08).max(1e-3);
     let (y0, y1) = (y0 - pad, y1 + pad);
@@ -139,7 +140,7 @@ where
     } else {
         body!(b.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?);
     }
-    root.present().map_err(err)
+    Ok(root.present().map_err(err)?)
 }
 
 /// A font for the PNG files: plotters' bitmap backend needs one, the SVGs do not.
@@ -160,7 +161,7 @@ fn register_font() -> bool {
     false
 }
 
-fn save_chart(out: &Path, name: &str, chart: &Chart, png: bool) -> Result<Vec<PathBuf>, String> {
+fn save_chart(out: &Path, name: &str, chart: &Chart, png: bool) -> Result<Vec<PathBuf>> {
     let svg = out.join(format!("{name}.svg"));
     draw_chart(SVGBackend::new(&svg, (800, 500)).into_drawing_area(), chart)?;
     let mut written = vec![svg];
@@ -193,19 +194,14 @@ pub struct EvalRow {
 }
 
 /// Parses a run's `evaluations.csv`.
-pub fn read_evaluations(path: &Path) -> Result<Vec<EvalRow>, String> {
+pub fn read_evaluations(path: &Path) -> Result<Vec<EvalRow>> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mut rows = Vec::new();
     for (k, line) in text.lines().enumerate().skip(1) {
         let c: Vec<&str> = line.split(',').collect();
         if c.len() < 10 {
-            return Err(format!(
-                "{}: line {}: {} columns",
-                path.display(),
-                k + 1,
-                c.len()
-            ));
+            return Err(format!("{}: line {}: {} columns", path.display(), k + 1, c.len()).into());
         }
         let f = |i: usize| c[i].parse::<f64>().ok();
         let bad = || format!("{}: line {}: not a number", path.display(), k + 1);
@@ -249,7 +245,7 @@ fn value_map<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     w: &NetworkWeights,
     title: &str,
-) -> Result<(), String>
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -331,11 +327,11 @@ where
             .draw_series([Circle::new(tip, 2, style.filled())])
             .map_err(err)?;
     }
-    root.present().map_err(err)
+    Ok(root.present().map_err(err)?)
 }
 
 /// Draws every figure it has inputs for into `out`; returns the files written.
-pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let png = register_font();
     if !png {

@@ -15,6 +15,7 @@
 //! stacks up to its minimum, 16 KiB on Linux.) The planner lives on the heap, moved into the
 //! thread, so only the decision's own frames are on the probed stack.
 
+use crate::Result;
 use serde::Serialize;
 use zerodrive_core::Case;
 use zerodrive_core::belief::PaperFilter;
@@ -59,7 +60,7 @@ pub struct Footprint {
 }
 
 /// The sizes, and the stack probe when `probe` is given (the path of this executable).
-pub fn measure(probe: Option<&std::path::Path>) -> Result<Footprint, String> {
+pub fn measure(probe: Option<&std::path::Path>) -> Result<Footprint> {
     let node = std::mem::size_of::<Node<Scene>>();
     let tree = node * 2001;
     let filter = std::mem::size_of::<PaperFilter>();
@@ -104,9 +105,9 @@ fn pad<R>(k: usize, f: &mut dyn FnMut() -> R) -> (R, usize) {
     out
 }
 
-fn bisect_stack(exe: &std::path::Path) -> Result<usize, String> {
+fn bisect_stack(exe: &std::path::Path) -> Result<usize> {
     // Some(bytes used by the pad) if the decision completed below a pad of `k` frames.
-    let run = |k: usize| -> Result<Option<usize>, String> {
+    let run = |k: usize| -> Result<Option<usize>> {
         let out = std::process::Command::new(exe)
             .args(["footprint", "--probe-stack", &k.to_string()])
             .stderr(std::process::Stdio::null())
@@ -119,9 +120,9 @@ fn bisect_stack(exe: &std::path::Path) -> Result<usize, String> {
             .flatten())
     };
     let Some(_) = run(0)? else {
-        return Err(format!(
-            "a worst-case decision does not complete in a {PROBE_STACK} B stack"
-        ));
+        return Err(
+            format!("a worst-case decision does not complete in a {PROBE_STACK} B stack").into(),
+        );
     };
     let (mut ok, mut bad) = (0usize, PROBE_STACK / 1024);
     let mut pad_bytes = 0;
@@ -142,7 +143,7 @@ fn bisect_stack(exe: &std::path::Path) -> Result<usize, String> {
 
 /// The child side of the stack probe: one worst-case decision below a pad of `pad_frames` 1 KiB
 /// frames on a thread of [`PROBE_STACK`] bytes; prints the pad's depth in bytes on success.
-pub fn probe_stack(pad_frames: usize) -> Result<(), String> {
+pub fn probe_stack(pad_frames: usize) -> Result<()> {
     let case = Case::Exit;
     let steps = constructed(case)
         .into_iter()
@@ -150,31 +151,28 @@ pub fn probe_stack(pad_frames: usize) -> Result<(), String> {
         .map(|c| c.steps)
         .ok_or("no full-sensor-range case")?;
     // Built here, on the main thread, and moved into the probe as boxes.
-    let mut planner = host_controller(Setup::deployed(case, 1), 2000).map_err(|e| e.to_string())?;
-    let worker = std::thread::Builder::new()
-        .stack_size(PROBE_STACK)
-        .spawn(move || -> Result<(u32, usize), String> {
+    let mut planner = host_controller(Setup::deployed(case, 1), 2000)?;
+    let worker = std::thread::Builder::new().stack_size(PROBE_STACK).spawn(
+        move || -> Result<(u32, usize)> {
             let top = std::hint::black_box(0u8);
             let top = &top as *const u8 as usize;
-            let mut decide = || -> Result<u32, String> {
+            let mut decide = || -> Result<u32> {
                 for s in &steps {
-                    planner.observe(&s.observation).map_err(|e| e.to_string())?;
+                    planner.observe(&s.observation)?;
                 }
-                let d = planner
-                    .decide(Budget::iterations(2000), &NoClock)
-                    .map_err(|e| e.to_string())?;
+                let d = planner.decide(Budget::iterations(2000), &NoClock)?;
                 Ok(d.iterations)
             };
             let (n, bottom) = pad(pad_frames, &mut decide);
             Ok((n?, top.saturating_sub(bottom)))
-        })
-        .map_err(|e| e.to_string())?;
+        },
+    )?;
     match worker.join() {
         Ok(Ok((2000, pad_bytes))) => {
             println!("{pad_bytes}");
             Ok(())
         }
-        Ok(Ok((n, _))) => Err(format!("stopped after {n} iterations")),
+        Ok(Ok((n, _))) => Err(format!("stopped after {n} iterations").into()),
         Ok(Err(e)) => Err(e),
         Err(_) => Err("the probe thread panicked".into()),
     }

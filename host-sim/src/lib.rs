@@ -12,6 +12,7 @@
 //! - [`budget`]: `zerodrive budget`, decision timing through the core's `Clock`.
 //! - [`footprint`]: `zerodrive footprint`, planner RAM, network flash, measured stack.
 //! - [`hil`]: `record`, `ecu`, `replay` — the `.zdlog` format and bench replay, bit-exact.
+//! - [`error`]: the host's one error type, [`Error`] and [`Result`].
 //! - [`eval`]: evaluation over the fixed episodes, in parallel, with its summary and JSON.
 //! - [`sensor`]: what the ego observes of the true state.
 //! - [`render`]: SVG drawings of an episode.
@@ -29,6 +30,7 @@ pub mod belief_run;
 pub mod budget;
 pub mod demo;
 pub mod episode;
+pub mod error;
 pub mod eval;
 #[cfg(all(feature = "figures", feature = "train"))]
 pub mod figures;
@@ -44,3 +46,5 @@ pub mod trainer;
 pub mod training;
 pub mod weights_io;
 pub mod worst_case;
+
+pub use error::{Error, Result};

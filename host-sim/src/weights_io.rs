@@ -2,6 +2,7 @@
 //! `core/weights_format.rs`, shared with `core/build.rs`), calibrating the int8 ranges on recorded
 //! states, and the manifest that says how each file was made.
 
+use crate::Result;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -45,7 +46,7 @@ pub fn unflatten(xs: &[f32]) -> Option<NetworkWeights> {
 }
 
 /// The bytes of a weights file.
-pub fn to_safetensors(w: &NetworkWeights, calib: &ActivationRanges) -> Result<Vec<u8>, String> {
+pub fn to_safetensors(w: &NetworkWeights, calib: &ActivationRanges) -> Result<Vec<u8>> {
     let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
     let bytes = |xs: &[f32]| xs.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
     for l in w.layers() {
@@ -63,13 +64,15 @@ pub fn to_safetensors(w: &NetworkWeights, calib: &ActivationRanges) -> Result<Ve
     let views: Vec<(String, TensorView<'_>)> = tensors
         .iter()
         .map(|(n, s, d)| TensorView::new(Dtype::F32, s.clone(), d).map(|v| (n.clone(), v)))
-        .collect::<Result<_, _>>()
-        .map_err(|e| e.to_string())?;
-    safetensors::serialize(views, None::<HashMap<String, String>>).map_err(|e| e.to_string())
+        .collect::<Result<_, _>>()?;
+    Ok(safetensors::serialize(
+        views,
+        None::<HashMap<String, String>>,
+    )?)
 }
 
 /// Parses a weights file (the same checks as the build).
-pub fn from_safetensors(bytes: &[u8]) -> Result<(NetworkWeights, ActivationRanges), String> {
+pub fn from_safetensors(bytes: &[u8]) -> Result<(NetworkWeights, ActivationRanges)> {
     let file = weights_format::parse(bytes)?;
     let mut w = NetworkWeights::ZERO;
     // `parse` checked every tensor's shape against the same table.
@@ -85,9 +88,9 @@ pub fn from_safetensors(bytes: &[u8]) -> Result<(NetworkWeights, ActivationRange
 }
 
 /// Reads a weights file from disk.
-pub fn read(path: &Path) -> Result<(NetworkWeights, ActivationRanges), String> {
+pub fn read(path: &Path) -> Result<(NetworkWeights, ActivationRanges)> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    from_safetensors(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+    from_safetensors(&bytes).map_err(|e| format!("{}: {e}", path.display()).into())
 }
 
 /// One recorded step: the state's features, the action IDM/MOBIL took, the reward it got.

@@ -119,7 +119,9 @@ fn compact_node_logs_replay_with_compact_nodes() {
         nodes: "tiny".into(),
         ..header(1)
     };
-    let e = record(&bad, &dir.join("bad.zdlog")).unwrap_err();
+    let e = record(&bad, &dir.join("bad.zdlog"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("node kind"), "{e}");
 }
 
@@ -144,7 +146,9 @@ fn the_model_preset_is_recorded_and_replayed() {
         model: "paper".into(),
         ..header(1)
     };
-    let e = record(&bad, &dir.join("bad.zdlog")).unwrap_err();
+    let e = record(&bad, &dir.join("bad.zdlog"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("unknown model"), "{e}");
     let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
     for name in [
@@ -222,7 +226,7 @@ fn damaged_logs_name_the_frame() {
     // replay reports the file and the frame.
     let cut = dir.join("cut.zdlog");
     std::fs::write(&cut, &good[..frame2 + 20]).unwrap();
-    let e = replay(&cut, Via::Inproc, &exe()).unwrap_err();
+    let e = replay(&cut, Via::Inproc, &exe()).unwrap_err().to_string();
     assert!(e.contains("cut.zdlog") && e.contains("frame 2"), "{e}");
     let _ = std::fs::remove_dir_all(dir);
 }

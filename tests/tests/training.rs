@@ -193,9 +193,13 @@ fn resume_equals_uninterrupted_and_export_round_trips() {
             .contains(&format!("--snapshot {}", sel.chosen))
     );
     // Bad input: no such snapshot, nothing in range, zero episodes.
-    let e = training::export_to_weights(&a, &weights_dir, Some(7)).unwrap_err();
+    let e = training::export_to_weights(&a, &weights_dir, Some(7))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("network-7"), "{e}");
-    let e = select::select(&a, st.samples + 1, 2, 8000).unwrap_err();
+    let e = select::select(&a, st.samples + 1, 2, 8000)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no network-"), "{e}");
     assert!(select::select(&a, 0, 0, 8000).is_err());
     for d in [a, b, weights_dir] {
@@ -210,13 +214,19 @@ fn bad_options_and_checkpoints_are_refused() {
         batch_size: 0,
         ..tiny(10)
     };
-    let e = training::run(&zero, &dir, 1, false, false).unwrap_err();
+    let e = training::run(&zero, &dir, 1, false, false)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("batch_size"), "{e}");
-    let e = training::run(&tiny(10), &dir, 1, true, false).unwrap_err();
+    let e = training::run(&tiny(10), &dir, 1, true, false)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("checkpoint"), "{e}");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("checkpoint.safetensors"), b"not a checkpoint").unwrap();
-    let e = training::run(&tiny(10), &dir, 1, true, false).unwrap_err();
+    let e = training::run(&tiny(10), &dir, 1, true, false)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("checkpoint"), "{e}");
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -58,7 +58,7 @@ fn corrupt(edit: impl Fn(&mut Vec<(String, Vec<usize>, Vec<u8>)>)) -> String {
         .collect();
     let bytes =
         safetensors::serialize(views, None::<std::collections::HashMap<String, String>>).unwrap();
-    from_safetensors(&bytes).unwrap_err()
+    from_safetensors(&bytes).unwrap_err().to_string()
 }
 
 #[test]

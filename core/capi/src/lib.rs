@@ -93,7 +93,15 @@ impl From<Error> for ZdStatus {
             Error::TerminalState => ZdStatus::TerminalState,
             Error::NotConfigured => ZdStatus::NotInitialised,
             Error::StaleObservation => ZdStatus::StaleObservation,
-            _ => ZdStatus::InvalidInput,
+            // Every variant is named, so a new core error cannot silently become InvalidInput:
+            // the build fails here until it is mapped.
+            Error::NonFinite(_)
+            | Error::OutOfRange(_)
+            | Error::DriverCountMismatch
+            | Error::ActionNotAllowed(_)
+            | Error::ZeroCapacity
+            | Error::InvalidSearchConfig
+            | Error::TooManyIterations => ZdStatus::InvalidInput,
         }
     }
 }

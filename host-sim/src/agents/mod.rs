@@ -9,6 +9,7 @@
 mod rule_based;
 mod search;
 
+use crate::Result;
 pub use rule_based::RuleBased;
 pub(crate) use search::with_unit;
 pub use search::{
@@ -111,7 +112,7 @@ impl AgentKind {
     }
 
     /// A fresh agent with every option; `case` picks the baked weights of MCTS/NN.
-    pub fn build_opts(self, opts: &AgentOptions, case: Case) -> Result<Box<dyn Agent>, String> {
+    pub fn build_opts(self, opts: &AgentOptions, case: Case) -> Result<Box<dyn Agent>> {
         let (iterations, belief) = (opts.iterations, opts.belief);
         Ok(match self {
             AgentKind::Idm => Box::new(RuleBased::new(LaneChangeRule::Never)),

@@ -6,6 +6,7 @@
 //! the planner from a log header; `Reset` starts an episode with a planner seed; `Step` carries
 //! one observation and is answered with the decision.
 
+use crate::Result;
 use std::io::{BufReader, BufWriter, Read, Write};
 
 use serde::{Deserialize, Serialize};
@@ -44,7 +45,7 @@ pub enum Response {
     /// Configured, reset or shut down.
     Ready,
     /// The decision for a `Step`, or the planner's refusal.
-    Decision(Result<LoggedDecision, String>),
+    Decision(std::result::Result<LoggedDecision, String>),
     /// The request could not be served (e.g. `Step` before `Configure`).
     Error(String),
 }
@@ -59,17 +60,17 @@ pub struct EcuPlanner {
 
 impl EcuPlanner {
     /// The controller set-up a log header describes.
-    pub fn setup(h: &LogHeader) -> Result<Setup, String> {
+    pub fn setup(h: &LogHeader) -> Result<Setup> {
         let case = match h.case.as_str() {
             "continuous" => Case::Continuous,
             "exit" => Case::Exit,
-            c => return Err(format!("unknown case {c:?}")),
+            c => return Err(format!("unknown case {c:?}").into()),
         };
         let (search, network) = match (h.agent.as_str(), h.net.as_str()) {
             ("mcts", _) => (SearchConfig::STANDARD_MCTS, EvaluatorKind::Uniform),
             ("mcts-nn", "i8") => (SearchConfig::MCTS_NN, EvaluatorKind::BakedI8),
             ("mcts-nn", "f32") => (SearchConfig::MCTS_NN, EvaluatorKind::BakedF32),
-            (a, n) => return Err(format!("no planner for agent {a:?} with net {n:?}")),
+            (a, n) => return Err(format!("no planner for agent {a:?} with net {n:?}").into()),
         };
         let preset = zerodrive_core::Preset::from_name(&h.model)
             .ok_or_else(|| format!("unknown model {:?} (authors or paper-text)", h.model))?;
@@ -82,7 +83,7 @@ impl EcuPlanner {
     }
 
     /// The planner a log header describes.
-    pub fn new(h: &LogHeader) -> Result<Self, String> {
+    pub fn new(h: &LogHeader) -> Result<Self> {
         let setup = Self::setup(h)?;
         if h.iterations == 0 {
             return Err("iterations must be at least 1".into());
@@ -90,9 +91,9 @@ impl EcuPlanner {
         let nodes = match h.nodes.as_str() {
             "exact" => NodeKind::Exact,
             "compact" => NodeKind::Compact,
-            n => return Err(format!("unknown node kind {n:?} (exact or compact)")),
+            n => return Err(format!("unknown node kind {n:?} (exact or compact)").into()),
         };
-        let controller = Unit::new(nodes, setup, h.iterations).map_err(|e| e.to_string())?;
+        let controller = Unit::new(nodes, setup, h.iterations)?;
         Ok(Self {
             controller,
             iterations: h.iterations,
@@ -111,14 +112,12 @@ impl EcuPlanner {
         sequence: u32,
         ego: &LoggedEgo,
         vehicles: &[LoggedVehicle],
-    ) -> Result<LoggedDecision, String> {
-        let obs = super::log::observation(ego, vehicles)
-            .map_err(|e| e.to_string())?
-            .with_sequence(sequence);
+    ) -> Result<LoggedDecision> {
+        let obs = super::log::observation(ego, vehicles)?.with_sequence(sequence);
         let budget = Budget::iterations(self.iterations);
         let d = with_unit!(&mut self.controller, c => {
-            c.observe(&obs).map_err(|e| e.to_string())?;
-            c.decide(budget, &NoClock).map_err(|e| e.to_string())?
+            c.observe(&obs)?;
+            c.decide(budget, &NoClock)?
         });
         Ok(LoggedDecision {
             action: d.action.index() as u8,
@@ -144,7 +143,7 @@ pub fn serve<R: Read, W: Write>(input: R, output: W) -> Result<(), LogError> {
                     planner = Some(p);
                     Response::Ready
                 }
-                Err(e) => Response::Error(e),
+                Err(e) => Response::Error(e.to_string()),
             },
             Request::Reset(seed) => match planner.as_mut() {
                 Some(p) => {
@@ -158,7 +157,9 @@ pub fn serve<R: Read, W: Write>(input: R, output: W) -> Result<(), LogError> {
                 ego,
                 vehicles,
             } => match planner.as_mut() {
-                Some(p) => Response::Decision(p.step(sequence, &ego, &vehicles)),
+                Some(p) => {
+                    Response::Decision(p.step(sequence, &ego, &vehicles).map_err(|e| e.to_string()))
+                }
                 None => Response::Error("Step before Configure".into()),
             },
             Request::Shutdown => {

@@ -17,6 +17,7 @@
 //!
 //! Every failure is a [`LogError`] that names the frame (0 = the header), never a panic.
 
+use crate::Result;
 use std::io::{Read, Write};
 
 use serde::{Deserialize, Serialize};
@@ -198,7 +199,7 @@ pub struct LogFrame {
     /// The observed vehicles.
     pub vehicles: Vec<LoggedVehicle>,
     /// The planner's decision, or its error message.
-    pub decision: Result<LoggedDecision, String>,
+    pub decision: std::result::Result<LoggedDecision, String>,
     /// The action the simulator applied (the decision, or a fallback if it was refused).
     pub applied_action: u8,
     /// Time of belief update + search when recorded (ns).

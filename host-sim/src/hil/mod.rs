@@ -15,6 +15,7 @@
 pub mod ecu;
 pub mod log;
 
+use crate::Result;
 use std::io::{BufReader, BufWriter, Write};
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -58,7 +59,10 @@ impl Agent for Recorder {
         let (ego, vehicles) = LogFrame::of_observation(&obs);
         let t = Instant::now();
         // Frames are numbered by step within the episode (the planner is reseeded at step 0).
-        let decision = self.ecu.step(self.step, &ego, &vehicles);
+        let decision = self
+            .ecu
+            .step(self.step, &ego, &vehicles)
+            .map_err(|e| e.to_string());
         let planner_ns = t.elapsed().as_nanos() as u64;
         let decided = decision
             .as_ref()
@@ -84,16 +88,12 @@ impl Agent for Recorder {
 
 /// Records `header.episodes` episodes of `header.seed` with the planner `header` describes and
 /// writes them to `out`; returns the number of frames.
-pub fn record(header: &LogHeader, out: &Path) -> Result<usize, String> {
+pub fn record(header: &LogHeader, out: &Path) -> Result<usize> {
     record_with_progress(header, out, false)
 }
 
 /// [`record`], with a progress bar over the episodes on stderr when `progress`.
-pub fn record_with_progress(
-    header: &LogHeader,
-    out: &Path,
-    progress: bool,
-) -> Result<usize, String> {
+pub fn record_with_progress(header: &LogHeader, out: &Path, progress: bool) -> Result<usize> {
     if header.episodes == 0 {
         return Err("--episodes must be at least 1: a log of no episode checks nothing".into());
     }
@@ -123,11 +123,11 @@ pub fn record_with_progress(
         frames: Some(rec.frames.len() as u64),
         ..header.clone()
     };
-    write_header(&mut w, &header).map_err(|e| e.to_string())?;
+    write_header(&mut w, &header)?;
     for f in &rec.frames {
-        write_frame(&mut w, f).map_err(|e| e.to_string())?;
+        write_frame(&mut w, f)?;
     }
-    w.flush().map_err(|e| e.to_string())?;
+    w.flush()?;
     Ok(rec.frames.len())
 }
 
@@ -158,14 +158,17 @@ pub struct ReplayReport {
 }
 
 /// Replays the log at `path`; `ecu_exe` is the executable to spawn for `Via::Ecu`.
-pub fn replay(path: &Path, via: Via, ecu_exe: &Path) -> Result<ReplayReport, String> {
+pub fn replay(path: &Path, via: Via, ecu_exe: &Path) -> Result<ReplayReport> {
     let file =
         std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
     let (header, frames) =
         read_log(&mut BufReader::new(file)).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut latencies = Vec::with_capacity(frames.len());
     let mut mismatched = Vec::new();
-    let mut check = |k: usize, f: &LogFrame, got: &Result<log::LoggedDecision, String>, us: f64| {
+    let mut check = |k: usize,
+                     f: &LogFrame,
+                     got: &std::result::Result<log::LoggedDecision, String>,
+                     us: f64| {
         latencies.push(us);
         let same = match (&f.decision, got) {
             (Ok(a), Ok(b)) => a.bit_identical(b),
@@ -184,7 +187,9 @@ pub fn replay(path: &Path, via: Via, ecu_exe: &Path) -> Result<ReplayReport, Str
                     ecu.reset(f.planner_seed);
                 }
                 let t = Instant::now();
-                let got = ecu.step(f.step, &f.ego, &f.vehicles);
+                let got = ecu
+                    .step(f.step, &f.ego, &f.vehicles)
+                    .map_err(|e| e.to_string());
                 check(k, f, &got, t.elapsed().as_secs_f64() * 1e6);
             }
         }
@@ -200,17 +205,17 @@ pub fn replay(path: &Path, via: Via, ecu_exe: &Path) -> Result<ReplayReport, Str
             };
             let (mut to, mut from) = (BufWriter::new(stdin), BufReader::new(stdout));
             let mut n = 0usize;
-            let mut call = |req: &Request| -> Result<Response, String> {
-                write_frame(&mut to, req).map_err(|e| e.to_string())?;
-                to.flush().map_err(|e| e.to_string())?;
+            let mut call = |req: &Request| -> Result<Response> {
+                write_frame(&mut to, req)?;
+                to.flush()?;
                 n += 1;
-                read_frame::<_, Response>(&mut from, n)
+                Ok(read_frame::<_, Response>(&mut from, n)
                     .map_err(|e: LogError| format!("ECU link: {e}"))?
-                    .ok_or_else(|| "the ECU process closed the link".to_string())
+                    .ok_or_else(|| "the ECU process closed the link".to_string())?)
             };
             match call(&Request::Configure(header.clone()))? {
                 Response::Ready => {}
-                r => return Err(format!("ECU refused the configuration: {r:?}")),
+                r => return Err(format!("ECU refused the configuration: {r:?}").into()),
             }
             for (k, f) in frames.iter().enumerate() {
                 if f.step == 0 {

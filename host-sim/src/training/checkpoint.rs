@@ -3,6 +3,7 @@
 //! file's metadata. It is written to a temporary file and renamed, so a run cut at any moment
 //! leaves either the previous or the new checkpoint, never half of one.
 
+use crate::{Error, Result};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -76,9 +77,9 @@ impl Checkpoint {
         state: &RunState,
         trainer: &Trainer,
         memory: &ReplayMemory,
-    ) -> Result<(), String> {
-        let w = flatten(&trainer.weights().map_err(|e| e.to_string())?);
-        let u = flatten(&trainer.velocity().map_err(|e| e.to_string())?);
+    ) -> Result<()> {
+        let w = flatten(&trainer.weights()?);
+        let u = flatten(&trainer.velocity()?);
         let mut replay = Vec::with_capacity(memory.len() * SAMPLE_FLOATS);
         memory.samples().iter().for_each(|s| encode(s, &mut replay));
         let data = [
@@ -89,25 +90,22 @@ impl Checkpoint {
         let views: Vec<(&str, TensorView<'_>)> = data
             .iter()
             .map(|(n, shape, d)| TensorView::new(Dtype::F32, shape.clone(), d).map(|v| (*n, v)))
-            .collect::<Result<_, _>>()
-            .map_err(|e| e.to_string())?;
+            .collect::<Result<_, _>>()?;
         let meta = HashMap::from([
             ("version".to_string(), VERSION.to_string()),
-            (
-                "state".to_string(),
-                serde_json::to_string(state).map_err(|e| e.to_string())?,
-            ),
+            ("state".to_string(), serde_json::to_string(state)?),
             ("replay_head".to_string(), memory.head().to_string()),
         ]);
-        let file = safetensors::serialize(views, Some(meta)).map_err(|e| e.to_string())?;
+        let file = safetensors::serialize(views, Some(meta))?;
         let tmp = path.with_extension("tmp");
         std::fs::write(&tmp, file).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        std::fs::rename(&tmp, path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()).into())
     }
 
     /// Reads a checkpoint; every inconsistency is an error naming what is wrong.
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let fail = |what: String| format!("checkpoint {}: {what}", path.display());
+    pub fn read(path: &Path) -> Result<Self> {
+        let fail = |what: String| Error::from(format!("checkpoint {}: {what}", path.display()));
         let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
         let (_, meta) = SafeTensors::read_metadata(&bytes).map_err(|e| fail(e.to_string()))?;
         let meta = meta.metadata().clone().unwrap_or_default();

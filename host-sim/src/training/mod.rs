@@ -40,6 +40,7 @@ pub mod select;
 pub mod selfplay;
 pub mod targets;
 
+use crate::{Error, Result};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -123,37 +124,37 @@ impl TrainOptions {
     }
 
     /// The model preset.
-    pub fn preset(&self) -> Result<Preset, String> {
+    pub fn preset(&self) -> Result<Preset> {
         Preset::from_name(&self.model)
-            .ok_or_else(|| format!("unknown model {:?} (authors or paper-text)", self.model))
+            .ok_or_else(|| format!("unknown model {:?} (authors or paper-text)", self.model).into())
     }
 
     /// The generative model of the run: its preset and case.
-    pub fn generative_model(&self) -> Result<GenerativeModel, String> {
+    pub fn generative_model(&self) -> Result<GenerativeModel> {
         Ok(GenerativeModel::preset(self.preset()?, self.case()?))
     }
 
     /// The test case.
-    pub fn case(&self) -> Result<Case, String> {
+    pub fn case(&self) -> Result<Case> {
         match self.case.as_str() {
             "continuous" => Ok(Case::Continuous),
             "exit" => Ok(Case::Exit),
-            c => Err(format!("unknown case {c:?} (continuous or exit)")),
+            c => Err(format!("unknown case {c:?} (continuous or exit)").into()),
         }
     }
 
-    fn beliefs(&self) -> Result<Vec<BeliefMode>, String> {
+    fn beliefs(&self) -> Result<Vec<BeliefMode>> {
         self.eval_beliefs
             .iter()
             .map(|b| {
                 <BeliefMode as clap::ValueEnum>::from_str(b, false)
-                    .map_err(|_| format!("unknown belief mode {b:?}"))
+                    .map_err(|_| Error::from(format!("unknown belief mode {b:?}")))
             })
             .collect()
     }
 
     /// Checks the options before a run starts.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         self.case()?;
         self.preset()?;
         self.beliefs()?;
@@ -167,7 +168,7 @@ impl TrainOptions {
             ("checkpoint_every", self.checkpoint_every),
         ];
         match positive.iter().find(|(_, v)| *v == 0) {
-            Some((name, _)) => Err(format!("{name} must be at least 1")),
+            Some((name, _)) => Err(format!("{name} must be at least 1").into()),
             None => Ok(()),
         }
     }
@@ -259,10 +260,7 @@ fn eval_row(state: &RunState, s: &Summary) -> String {
 }
 
 /// Evaluates `weights` greedily on the options' evaluation episodes, once per belief mode.
-pub fn evaluate_weights(
-    opts: &TrainOptions,
-    weights: &NetworkWeights,
-) -> Result<Vec<Summary>, String> {
+pub fn evaluate_weights(opts: &TrainOptions, weights: &NetworkWeights) -> Result<Vec<Summary>> {
     let model = opts.generative_model()?;
     let mut out = Vec::new();
     for belief in opts.beliefs()? {
@@ -281,8 +279,7 @@ pub fn evaluate_weights(
             opts.eval_episodes,
             opts.eval_seed,
             false,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         s.iterations = Some(opts.eval_iterations);
         s.belief = Some(belief.name().to_string());
         out.push(s);
@@ -306,9 +303,9 @@ impl RunDir {
     pub fn summary(&self) -> PathBuf {
         self.0.join("summary.json")
     }
-    fn write(&self, name: &str, text: &str) -> Result<(), String> {
+    fn write(&self, name: &str, text: &str) -> Result<()> {
         let p = self.0.join(name);
-        std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))
+        std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()).into())
     }
 }
 
@@ -322,7 +319,7 @@ pub fn run(
     workers: usize,
     resume: bool,
     progress: bool,
-) -> Result<RunOutcome, String> {
+) -> Result<RunOutcome> {
     opts.validate()?;
     let model = opts.generative_model()?;
     let run_dir = RunDir(dir.to_path_buf());
@@ -335,10 +332,10 @@ pub fn run(
                 "{} holds a different run: {:?}",
                 run_dir.checkpoint().display(),
                 c.state.options
-            ));
+            )
+            .into());
         }
-        let trainer =
-            Trainer::restore(&c.weights, &c.velocity, config).map_err(|e| e.to_string())?;
+        let trainer = Trainer::restore(&c.weights, &c.velocity, config)?;
         let mut state = c.state;
         state.options.samples = opts.samples;
         (state, trainer, c.memory)
@@ -347,7 +344,8 @@ pub fn run(
             return Err(format!(
                 "{} already holds a run; pass --resume to continue it",
                 dir.display()
-            ));
+            )
+            .into());
         }
         let init = NetworkWeights::initialised(opts.seed);
         let state = RunState {
@@ -363,14 +361,14 @@ pub fn run(
             evaluations_csv: EVALUATIONS_HEADER.to_string(),
             last_evaluation: Vec::new(),
         };
-        let trainer = Trainer::new(&init, config).map_err(|e| e.to_string())?;
+        let trainer = Trainer::new(&init, config)?;
         (state, trainer, ReplayMemory::new(opts.replay_capacity))
     };
     state.workers.push(workers);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(workers.max(1))
         .build()
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| format!("cannot start {workers} worker threads: {e}"))?;
     let bar = if progress {
         ProgressBar::new(opts.samples)
     } else {
@@ -397,7 +395,7 @@ pub fn run(
     loop {
         if state.samples >= state.next_eval {
             state.wall_s = wall(&session_start);
-            let w = trainer.weights().map_err(|e| e.to_string())?;
+            let w = trainer.weights()?;
             let summaries = pool.install(|| evaluate_weights(&state.options, &w))?;
             for s in &summaries {
                 state.evaluations_csv += &eval_row(&state, s);
@@ -420,19 +418,17 @@ pub fn run(
             break;
         }
         // One round: episodes in parallel with the current network, then the learner.
-        let weights = trainer.weights().map_err(|e| e.to_string())?;
+        let weights = trainer.weights()?;
         let first = state.episodes;
         let seeds: Vec<u64> = (first..first + opts.episodes_per_round as u64)
             .map(|i| episode_seed(training_seed(opts.seed), i))
             .collect();
-        let episodes = pool
-            .install(|| {
-                seeds
-                    .par_iter()
-                    .map(|&s| selfplay::play(&model, &weights, opts.iterations, s))
-                    .collect::<Result<Vec<_>, _>>()
-            })
-            .map_err(|e| e.to_string())?;
+        let episodes = pool.install(|| {
+            seeds
+                .par_iter()
+                .map(|&s| selfplay::play(&model, &weights, opts.iterations, s))
+                .collect::<Result<Vec<_>, _>>()
+        })?;
         let (mut loss_sum, mut loss_n) = (0.0f64, 0u64);
         let (mut reward_sum, mut successes) = (0.0f64, 0u32);
         for ep in &episodes {
@@ -447,9 +443,8 @@ pub fn run(
             if memory.len() >= opts.start_training {
                 for _ in 0..n_new {
                     let mut rng = Rng::with_stream(opts.seed, splitmix64(state.minibatches));
-                    let batch = Batch::new(&memory.minibatch(opts.batch_size, &mut rng))
-                        .map_err(|e| e.to_string())?;
-                    loss_sum += trainer.step(&batch).map_err(|e| e.to_string())? as f64;
+                    let batch = Batch::new(&memory.minibatch(opts.batch_size, &mut rng))?;
+                    loss_sum += trainer.step(&batch)? as f64;
                     loss_n += 1;
                     state.minibatches += 1;
                 }
@@ -492,7 +487,7 @@ pub fn run(
     bar.finish_and_clear();
     state.wall_s = wall(&session_start);
     save(&state, &trainer, &memory)?;
-    let weights = trainer.weights().map_err(|e| e.to_string())?;
+    let weights = trainer.weights()?;
     export(&run_dir, &state, &weights, &memory)?;
     Ok(RunOutcome { state, weights })
 }
@@ -543,11 +538,11 @@ pub struct RunSummary {
 
 impl RunSummary {
     /// The `summary.json` of the finished run in `run_dir`.
-    pub fn read(run_dir: &Path) -> Result<Self, String> {
+    pub fn read(run_dir: &Path) -> Result<Self> {
         let path = RunDir(run_dir.to_path_buf()).summary();
         let text = std::fs::read_to_string(&path)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()).into())
     }
 }
 
@@ -615,10 +610,10 @@ fn export(
     state: &RunState,
     weights: &NetworkWeights,
     memory: &ReplayMemory,
-) -> Result<(), String> {
+) -> Result<()> {
     let (calib, calibration) = calibration(weights, memory, &state.options.generative_model()?);
     let bytes = weights_io::to_safetensors(weights, &calib)?;
-    std::fs::write(dir.network(), bytes).map_err(|e| e.to_string())?;
+    std::fs::write(dir.network(), bytes)?;
     let summary = RunSummary {
         options: state.options.clone(),
         samples: state.samples,
@@ -631,7 +626,7 @@ fn export(
         last_evaluation: state.last_evaluation.clone(),
         calibration,
     };
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&summary)?;
     dir.write("summary.json", &(json + "\n"))
 }
 
@@ -644,11 +639,7 @@ fn export(
 /// (`calibration`; snapshots written before that rule have replay-memory ranges only, and the
 /// union makes them equal to what the rule gives); the manifest then records that snapshot's
 /// samples, wall time and evaluation rows, and the run's `selection.json` when it chose it.
-pub fn export_to_weights(
-    run_dir: &Path,
-    weights_dir: &Path,
-    snapshot: Option<u64>,
-) -> Result<(), String> {
+pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u64>) -> Result<()> {
     let dir = RunDir(run_dir.to_path_buf());
     let summary = RunSummary::read(run_dir)?;
     let case = summary.options.case()?;
@@ -658,7 +649,7 @@ pub fn export_to_weights(
                 .map_err(|e| format!("cannot read {}: {e}", dir.network().display()))?;
             weights_io::from_safetensors(&bytes)
                 .map_err(|e| format!("{}: {e}", dir.network().display()))?;
-            let evaluation = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
+            let evaluation = serde_json::to_value(&summary)?;
             let calibration = summary.calibration.clone();
             (bytes, summary.samples, calibration, evaluation, None)
         }
@@ -691,7 +682,7 @@ pub fn export_to_weights(
             });
             let selection = select::stored(run_dir)
                 .filter(|s| s.chosen == n)
-                .map(|s| serde_json::to_value(s).map_err(|e| e.to_string()))
+                .map(serde_json::to_value)
                 .transpose()?;
             let calibration = format!(
                 "the replay memory at the snapshot + {RECORDED_CALIBRATION} \
@@ -734,8 +725,9 @@ pub fn export_to_weights(
         evaluation: Some(evaluation),
         selection,
     };
-    manifest.push(serde_json::to_value(entry).map_err(|e| e.to_string())?);
+    manifest.push(serde_json::to_value(entry)?);
     manifest.sort_by_key(|e| e["case"].as_str().unwrap_or_default().to_string());
-    let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
-    std::fs::write(&manifest_path, text + "\n").map_err(|e| e.to_string())
+    let text = serde_json::to_string_pretty(&manifest)?;
+    std::fs::write(&manifest_path, text + "\n")
+        .map_err(|e| format!("cannot write {}: {e}", manifest_path.display()).into())
 }

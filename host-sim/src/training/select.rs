@@ -11,6 +11,7 @@
 //! written to `<run>/selection.json`, which `zerodrive export --snapshot` copies into the
 //! manifest as the reason that snapshot was shipped.
 
+use crate::Result;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -104,7 +105,7 @@ pub fn snapshot_path(run_dir: &Path, samples: u64) -> PathBuf {
 }
 
 /// The sample counts of the run's snapshots, ascending.
-pub fn snapshots(run_dir: &Path) -> Result<Vec<u64>, String> {
+pub fn snapshots(run_dir: &Path) -> Result<Vec<u64>> {
     let entries = std::fs::read_dir(run_dir)
         .map_err(|e| format!("cannot read run folder {}: {e}", run_dir.display()))?;
     let mut out: Vec<u64> = entries
@@ -124,12 +125,7 @@ pub fn snapshots(run_dir: &Path) -> Result<Vec<u64>, String> {
 /// Evaluates the run's snapshots from `from_samples` on on `episodes` validation episodes of
 /// `seed`, writes `<run>/selection.json` and returns the ranking. Fails when no snapshot is in
 /// range or `episodes` is 0.
-pub fn select(
-    run_dir: &Path,
-    from_samples: u64,
-    episodes: usize,
-    seed: u64,
-) -> Result<Selection, String> {
+pub fn select(run_dir: &Path, from_samples: u64, episodes: usize, seed: u64) -> Result<Selection> {
     if episodes == 0 {
         return Err("episodes must be at least 1".into());
     }
@@ -148,7 +144,8 @@ pub fn select(
         return Err(format!(
             "{} holds no network-<samples>.safetensors with samples ≥ {from_samples}",
             run_dir.display()
-        ));
+        )
+        .into());
     }
     let mut candidates = Vec::new();
     for samples in chosen_from {
@@ -179,7 +176,7 @@ pub fn select(
         candidates,
         chosen,
     };
-    let json = serde_json::to_string_pretty(&selection).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&selection)?;
     RunDir(run_dir.to_path_buf()).write("selection.json", &(json + "\n"))?;
     Ok(selection)
 }

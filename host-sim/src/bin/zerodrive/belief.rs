@@ -30,7 +30,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive belief`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         case,
         seed,
@@ -57,11 +57,10 @@ fn run_belief(
     agent: AgentKind,
     out: PathBuf,
     json: bool,
-) -> Result<(), String> {
+) -> Result<()> {
     let case = model.case();
     let mut a = agent.build();
-    let trace = run_belief_episode(&model, a.as_mut(), episode_seed(seed, episode))
-        .map_err(|e| e.to_string())?;
+    let trace = run_belief_episode(&model, a.as_mut(), episode_seed(seed, episode))?;
     let title = format!(
         "belief error, {} case, seed {seed}, episode {episode}",
         case.name()
@@ -69,10 +68,7 @@ fn run_belief(
     std::fs::write(&out, error_svg(&trace, model.params().dt, &title))
         .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     if json {
-        println!(
-            "{}",
-            serde_json::to_string(&trace).map_err(|e| e.to_string())?
-        );
+        println!("{}", serde_json::to_string(&trace)?);
     } else {
         println!(
             "normalised error of the most likely particle, by track age (mean over vehicles):"

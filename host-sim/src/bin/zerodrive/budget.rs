@@ -31,7 +31,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive budget`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         case,
         scenes,

@@ -16,7 +16,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive compare`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args { a, b, json } = a;
 
     use zerodrive_sim::eval::Summary;

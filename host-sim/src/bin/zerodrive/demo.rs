@@ -21,7 +21,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive demo`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         episodes,
         scenario_runs,

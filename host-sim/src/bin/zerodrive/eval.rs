@@ -44,7 +44,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive eval`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         case,
         agent,
@@ -91,8 +91,7 @@ pub fn run(a: Args) -> Result<(), String> {
             .build_opts(&opts, model.case())
             .unwrap_or_else(|_| agent.build())
     };
-    let mut summary =
-        evaluate(&model, agent.name(), make, episodes, seed, !json).map_err(|e| e.to_string())?;
+    let mut summary = evaluate(&model, agent.name(), make, episodes, seed, !json)?;
     if agent.is_search() {
         summary.iterations = Some(iterations);
         summary.belief = Some(belief.name().to_string());

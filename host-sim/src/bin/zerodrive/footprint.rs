@@ -18,7 +18,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive footprint`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         no_stack,
         probe_stack,
@@ -28,7 +28,7 @@ pub fn run(a: Args) -> Result<(), String> {
     if let Some(bytes) = probe_stack {
         return zerodrive_sim::footprint::probe_stack(bytes);
     }
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let exe = std::env::current_exe()?;
     let f = zerodrive_sim::footprint::measure((!no_stack).then_some(exe.as_path()))?;
     output(json, &f, || f.table())
 }

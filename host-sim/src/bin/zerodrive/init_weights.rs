@@ -18,7 +18,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive init-weights`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         out,
         seed,
@@ -27,7 +27,7 @@ pub fn run(a: Args) -> Result<(), String> {
     init_weights(out, seed, calibration_episodes)
 }
 
-fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<(), String> {
+fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<()> {
     use zerodrive_sim::weights_io::{self, ManifestEntry};
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut manifest = Vec::new();
@@ -55,8 +55,8 @@ fn init_weights(out: PathBuf, seed: u64, calibration_episodes: u64) -> Result<()
             selection: None,
         });
     }
-    let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
-    std::fs::write(out.join("manifest.json"), text + "\n").map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&manifest)?;
+    std::fs::write(out.join("manifest.json"), text + "\n")?;
     eprintln!(
         "wrote {}/{{continuous,exit}}.safetensors and manifest.json",
         out.display()

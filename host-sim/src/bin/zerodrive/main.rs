@@ -7,6 +7,7 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use zerodrive_sim::Result;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use zerodrive_core::{Case, GenerativeModel, Preset};
@@ -305,7 +306,7 @@ fn search_options(
     iterations: u32,
     belief: Option<BeliefMode>,
     net: Option<NetKind>,
-) -> Result<AgentOptions, String> {
+) -> Result<AgentOptions> {
     refuse_inapplicable(
         agent,
         &[
@@ -338,16 +339,9 @@ fn describe_search(agent: AgentKind, opts: &AgentOptions) -> String {
 
 /// The one output path of the subcommands: `value` as one line of JSON on stdout (`--json`), or
 /// the readable `text` (ending with a newline).
-fn output<T: serde::Serialize>(
-    json: bool,
-    value: &T,
-    text: impl FnOnce() -> String,
-) -> Result<(), String> {
+fn output<T: serde::Serialize>(json: bool, value: &T, text: impl FnOnce() -> String) -> Result<()> {
     if json {
-        println!(
-            "{}",
-            serde_json::to_string(value).map_err(|e| e.to_string())?
-        );
+        println!("{}", serde_json::to_string(value)?);
     } else {
         print!("{}", text());
     }
@@ -367,13 +361,13 @@ fn not_built(command: &str, features: &str) -> String {
 /// Parses `--iterations`: 1 …
 /// [`Budget::MAX_ITERATIONS`](zerodrive_core::search::Budget::MAX_ITERATIONS), the most a search
 /// tree (65 535 nodes, `u16` links) can use — anything larger would only allocate memory the tree cannot address.
-fn parse_iterations(s: &str) -> Result<u32, String> {
+fn parse_iterations(s: &str) -> Result<u32> {
     let max = zerodrive_core::search::Budget::MAX_ITERATIONS;
     match s.parse::<u64>() {
         Ok(n) if (1..=max as u64).contains(&n) => Ok(n as u32),
         _ => Err(format!(
             "{s:?} is not an iteration count of 1 … {max} (a search tree holds at most 65 535 nodes)"
-        )),
+        ).into()),
     }
 }
 
@@ -382,22 +376,22 @@ type FlagUse<'a> = (&'a str, bool, fn(AgentKind) -> bool);
 
 /// Refuses the flags given that do not apply to `agent`, so a typo like `eval --agent idm
 /// --weights w.safetensors` is not silently ignored.
-fn refuse_inapplicable(agent: AgentKind, flags: &[FlagUse<'_>]) -> Result<(), String> {
+fn refuse_inapplicable(agent: AgentKind, flags: &[FlagUse<'_>]) -> Result<()> {
     for (flag, given, applies) in flags {
         if *given && !applies(agent) {
-            return Err(format!("{flag} does not apply to agent {}", agent.name()));
+            return Err(format!("{flag} does not apply to agent {}", agent.name()).into());
         }
     }
     Ok(())
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Record(a) => record::run(a),
-        Command::Ecu => {
-            zerodrive_sim::hil::ecu::serve(std::io::stdin().lock(), std::io::stdout().lock())
-                .map_err(|e| e.to_string())
-        }
+        Command::Ecu => Ok(zerodrive_sim::hil::ecu::serve(
+            std::io::stdin().lock(),
+            std::io::stdout().lock(),
+        )?),
         Command::Replay(a) => replay::run(a),
         Command::Budget(a) => budget::run(a),
         Command::Footprint(a) => footprint::run(a),
@@ -405,13 +399,13 @@ fn run(cli: Cli) -> Result<(), String> {
         #[cfg(feature = "train")]
         Command::Train(a) => train::run(a),
         #[cfg(not(feature = "train"))]
-        Command::Train { .. } => Err(not_built("train", "train")),
+        Command::Train { .. } => Err(not_built("train", "train").into()),
         #[cfg(not(all(feature = "figures", feature = "train")))]
-        Command::Figures { .. } => Err(not_built("figures", "train,figures")),
+        Command::Figures { .. } => Err(not_built("figures", "train,figures").into()),
         #[cfg(not(feature = "train"))]
-        Command::Export { .. } => Err(not_built("export", "train")),
+        Command::Export { .. } => Err(not_built("export", "train").into()),
         #[cfg(not(feature = "train"))]
-        Command::Select { .. } => Err(not_built("select", "train")),
+        Command::Select { .. } => Err(not_built("select", "train").into()),
         #[cfg(all(feature = "figures", feature = "train"))]
         Command::Figures { run, results, out } => {
             for f in zerodrive_sim::figures::make_figures(&run, &results, &out)? {
@@ -437,14 +431,11 @@ fn run(cli: Cli) -> Result<(), String> {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(workers.unwrap_or(0))
                 .build()
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| format!("cannot start the worker threads: {e}"))?;
             let sel = pool
                 .install(|| zerodrive_sim::training::select::select(&run, from, episodes, seed))?;
             if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&sel).map_err(|e| e.to_string())?
-                );
+                println!("{}", serde_json::to_string_pretty(&sel)?);
             } else {
                 print!("{}", sel.table());
                 println!("chosen: network-{}.safetensors", sel.chosen);

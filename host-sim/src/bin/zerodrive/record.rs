@@ -36,7 +36,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive record`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         case,
         agent,

@@ -35,7 +35,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive render`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         case,
         agent,
@@ -54,8 +54,7 @@ pub fn run(a: Args) -> Result<(), String> {
     let (scene, drivers) = initial_state(case, model.params(), es);
     let opts = search_options(agent, iterations, belief, net)?;
     let mut a = agent.build_opts(&opts, case)?;
-    let result = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)
-        .map_err(|e| e.to_string())?;
+    let result = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)?;
     let title = format!(
         "{} case, {}, seed {seed}, episode {episode}: mean speed {:.2} m/s{}",
         case.name(),

@@ -17,17 +17,17 @@ pub struct Args {
 }
 
 /// Runs `zerodrive replay`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args { log, via, json } = a;
 
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let exe = std::env::current_exe()?;
     let r = zerodrive_sim::hil::replay(&log, via, &exe)?;
     if r.decided == 0 {
         return Err(format!(
             "{}: none of its {} frames holds a decision (every one was refused): nothing was checked",
             log.display(),
             r.frames
-        ));
+        ).into());
     }
     output(json, &r, || {
         let l = &r.latency_us;
@@ -47,10 +47,7 @@ pub fn run(a: Args) -> Result<(), String> {
         )
     })?;
     if r.mismatches > 0 {
-        return Err(format!(
-            "{} decisions differ from the recording",
-            r.mismatches
-        ));
+        return Err(format!("{} decisions differ from the recording", r.mismatches).into());
     }
     Ok(())
 }

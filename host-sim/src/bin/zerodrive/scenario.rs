@@ -39,7 +39,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive scenario`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     let Args {
         name,
         agent,
@@ -66,8 +66,8 @@ fn run_scenario(
     opts: &AgentOptions,
     out: Option<PathBuf>,
     json: bool,
-) -> Result<(), String> {
-    let sc = name.build_with(preset).map_err(|e| e.to_string())?;
+) -> Result<()> {
+    let sc = name.build_with(preset)?;
     let p = sc.model.params();
     let (mut runs, mut solved) = (Vec::new(), 0usize);
     if !json && agent.is_search() {
@@ -77,7 +77,7 @@ fn run_scenario(
     bar.set_message(format!("{} ", name.name()));
     for seed in seeds.clone() {
         let mut a = agent.build_opts(opts, sc.model.case())?;
-        let o = sc.run(a.as_mut(), seed).map_err(|e| e.to_string())?;
+        let o = sc.run(a.as_mut(), seed)?;
         let r = &o.result;
         solved += o.solved as usize;
         bar.inc(1);

@@ -57,7 +57,7 @@ pub struct Args {
 }
 
 /// Runs `zerodrive train`.
-pub fn run(a: Args) -> Result<(), String> {
+pub fn run(a: Args) -> Result<()> {
     use zerodrive_sim::training::{self, TrainOptions};
     let case: Case = a.case.into();
     let opts = TrainOptions {
