@@ -61,6 +61,55 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
+/// A tick label: whole numbers without a decimal point (`50000`, not `50000.0`), others with
+/// at most three significant decimals and no trailing zeros.
+fn tick(v: &f64) -> String {
+    if (v - v.round()).abs() < 1e-9 * v.abs().max(1.0) {
+        format!("{:.0}", v.round())
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+/// The corner of the plot (upper/lower × left/right) holding the fewest series points and
+/// reference lines, for the legend box (a third of the width, two fifths of the height).
+fn legend_corner(c: &Chart, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    let fx = |x: f64| {
+        if c.log_x && x0 > 0.0 {
+            (x.ln() - x0.ln()) / (x1.ln() - x0.ln())
+        } else {
+            (x - x0) / (x1 - x0)
+        }
+    };
+    let fy = |y: f64| (y - y0) / (y1 - y0);
+    let mut pts: Vec<(f64, f64)> = c
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| (fx(p.0), fy(p.1))))
+        .collect();
+    for &(_, y) in &c.references {
+        pts.extend((0..=10).map(|k| (k as f64 / 10.0, fy(y))));
+    }
+    let count = |right: bool, upper: bool| {
+        pts.iter()
+            .filter(|&&(x, y)| {
+                (if right { x >= 0.66 } else { x <= 0.34 })
+                    && (if upper { y >= 0.6 } else { y <= 0.4 })
+            })
+            .count()
+    };
+    [
+        (SeriesLabelPosition::LowerRight, count(true, false)),
+        (SeriesLabelPosition::UpperRight, count(true, true)),
+        (SeriesLabelPosition::LowerLeft, count(false, false)),
+        (SeriesLabelPosition::UpperLeft, count(false, true)),
+    ]
+    .into_iter()
+    .min_by_key(|&(_, n)| n)
+    .map_or(SeriesLabelPosition::LowerRight, |(p, _)| p)
+}
+
 fn draw_chart<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -84,9 +133,12 @@ where
     let pad = ((y1 - y0) * 0.08).max(1e-3);
     let (y0, y1) = (y0 - pad, y1 + pad);
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+    // The legend goes in the corner the fewest points and reference lines fall in.
+    let legend = legend_corner(c, (x0, x1), (y0, y1));
     let mut b = ChartBuilder::on(&root);
     b.caption(&c.title, ("sans-serif", 20))
         .margin(12)
+        .margin_right(36)
         .x_label_area_size(40)
         .y_label_area_size(60);
     macro_rules! body {
@@ -96,6 +148,8 @@ where
                 .configure_mesh()
                 .x_desc(c.x_label.as_str())
                 .y_desc(c.y_label.as_str())
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
                 .draw()
                 .map_err(err)?;
             for (k, (name, y)) in c.references.iter().enumerate() {
@@ -127,7 +181,7 @@ where
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
-                .position(SeriesLabelPosition::LowerRight)
+                .position(legend.clone())
                 .draw()
                 .map_err(err)?;
         }};
@@ -239,8 +293,32 @@ fn series_by_belief(rows: &[EvalRow], f: impl Fn(&EvalRow) -> Option<(f64, f64)>
         .collect()
 }
 
+/// The colour of a value `V = t · Q_max`, `t` in [0, 1]: blue (0) through grey to orange (1).
+fn value_colour(t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0);
+    RGBColor(
+        (255.0 * t) as u8,
+        (80.0 + 100.0 * t) as u8,
+        (255.0 * (1.0 - t)) as u8,
+    )
+}
+
+/// The style and direction `(dx in cells, dy in lanes)` of an action's glyph: an arrow from tail
+/// to a dot at its tip. Along the road (towards the exit, i.e. leftwards) for keep and the two
+/// ACC changes, told apart by colour; up for a lane change left, down for right.
+fn action_glyph(a: Action) -> (ShapeStyle, f64, f64) {
+    match a {
+        Action::Right => (BLACK.stroke_width(2), 0.0, -0.35),
+        Action::Left => (BLACK.stroke_width(2), 0.0, 0.35),
+        Action::AccDown => (RED.stroke_width(2), -0.7, 0.0),
+        Action::AccUp => (GREEN.stroke_width(2), -0.7, 0.0),
+        Action::Keep => (BLACK.stroke_width(2), -0.7, 0.0),
+    }
+}
+
 /// The learned value map of the exit case: `V` on an empty road over distance to the exit ×
-/// lane, with the network's preferred unpruned action as an arrow (the paper's figure).
+/// lane, with the network's preferred unpruned action as an arrow (the paper's figure), a
+/// colour bar for `V` and a key to the arrows.
 fn value_map<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     w: &NetworkWeights,
@@ -252,9 +330,12 @@ where
     let model = GenerativeModel::paper(Case::Exit);
     let p = model.params();
     root.fill(&WHITE).map_err(err)?;
+    let (width, height) = root.dim_in_pixel();
+    let (top, key) = root.split_vertically(height.saturating_sub(44));
+    let (map, bar) = top.split_horizontally(width.saturating_sub(110));
     let lanes = zerodrive_core::scene::LANES;
     let (cols, step) = (40usize, p.x_exit / 40.0);
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(&map)
         .caption(title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(40)
@@ -266,6 +347,10 @@ where
         .x_desc("distance to the exit (m)")
         .y_desc("lane (0 = rightmost, the exit lane)")
         .y_labels(lanes as usize)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
         .disable_mesh()
         .draw()
         .map_err(err)?;
@@ -292,34 +377,20 @@ where
         }
     }
     let q = p.q_max() as f64;
+    let h = step as f64 / 2.0;
     for &(x, y, v, _) in &cells {
-        let t = (v / q).clamp(0.0, 1.0);
-        let col = RGBColor(
-            (255.0 * t) as u8,
-            (80.0 + 100.0 * t) as u8,
-            (255.0 * (1.0 - t)) as u8,
-        );
-        let h = step as f64 / 2.0;
         chart
             .draw_series([Rectangle::new(
                 [(x - h, y - 0.5), (x + h, y + 0.5)],
-                col.filled(),
+                value_colour(v / q).filled(),
             )])
             .map_err(err)?;
     }
     for &(x, y, _, a) in &cells {
-        let (dx, dy) = match a {
-            Action::Right => (0.0, -0.35),
-            Action::Left => (0.0, 0.35),
-            _ => (-0.7 * step as f64, 0.0),
-        };
+        let (style, dx, dy) = action_glyph(a);
+        let dx = dx * step as f64;
         let tip = (x + dx / 2.0, y + dy / 2.0);
         let tail = (x - dx / 2.0, y - dy / 2.0);
-        let style = match a {
-            Action::AccDown => RED.stroke_width(2),
-            Action::AccUp => GREEN.stroke_width(2),
-            _ => BLACK.stroke_width(2),
-        };
         chart
             .draw_series([PathElement::new([tail, tip], style)])
             .map_err(err)?;
@@ -327,6 +398,64 @@ where
             .draw_series([Circle::new(tip, 2, style.filled())])
             .map_err(err)?;
     }
+    // The colour bar: V from 0 to Q_max = 1/(1 − γ), in pixels beside the map's plot area
+    // (which spans from below the caption to above the x labels: margin 12 + caption, and
+    // margin 12 + the 40-pixel label area).
+    let (_, bar_height) = bar.dim_in_pixel();
+    let (top, bottom) = (40i32, bar_height as i32 - 52);
+    let (left, right) = (12i32, 36i32);
+    let bands = 60;
+    for k in 0..bands {
+        let y = |j: i32| bottom - (bottom - top) * j / bands;
+        bar.draw(&Rectangle::new(
+            [(left, y(k + 1)), (right, y(k))],
+            value_colour((k as f64 + 0.5) / bands as f64).filled(),
+        ))
+        .map_err(err)?;
+    }
+    bar.draw(&Rectangle::new([(left, top), (right, bottom)], BLACK))
+        .map_err(err)?;
+    let font = ("sans-serif", 13).into_font();
+    let labels = 4;
+    for j in 0..=labels {
+        let y = bottom - (bottom - top) * j / labels;
+        bar.draw(&PathElement::new([(right, y), (right + 4, y)], BLACK))
+            .map_err(err)?;
+        let v = q * j as f64 / labels as f64;
+        bar.draw(&Text::new(tick(&v), (right + 7, y - 6), font.clone()))
+            .map_err(err)?;
+    }
+    bar.draw(&Text::new("V", (left + 8, top - 22), font))
+        .map_err(err)?;
+    // The key to the arrows, one sample glyph per action.
+    let font = ("sans-serif", 14).into_font();
+    let mut x = 60i32;
+    let y = 22i32;
+    for a in Action::ALL {
+        let (style, dx, dy) = action_glyph(a);
+        let (dx, dy) = ((dx * 30.0) as i32, (-dy * 40.0) as i32);
+        let (tail, tip) = ((x + 15 - dx / 2, y - dy / 2), (x + 15 + dx / 2, y + dy / 2));
+        key.draw(&PathElement::new([tail, tip], style))
+            .map_err(err)?;
+        key.draw(&Circle::new(tip, 2, style.filled()))
+            .map_err(err)?;
+        let label = match a {
+            Action::Keep => "keep",
+            Action::AccDown => "ACC down",
+            Action::AccUp => "ACC up",
+            Action::Left => "lane left",
+            Action::Right => "lane right",
+        };
+        key.draw(&Text::new(label, (x + 36, y - 7), font.clone()))
+            .map_err(err)?;
+        x += 150;
+    }
+    key.draw(&Text::new(
+        "arrow: the network's most likely allowed action; colour: V (right)",
+        (x - 20, y - 7),
+        font,
+    ))
+    .map_err(err)?;
     Ok(root.present().map_err(err)?)
 }
 
@@ -377,7 +506,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     let chart = Chart {
                         title: "Continuous case: mean speed / IDM/MOBIL's during training".into(),
                         x_label: "training samples".into(),
-                        y_label: "v̄ / v̄ IDM/MOBIL".into(),
+                        y_label: "mean speed / IDM/MOBIL's".into(),
                         series: series_by_belief(&rows, |r| Some((r.speed.0 / v, r.speed.1 / v))),
                         references: refs
                             .iter()
@@ -425,7 +554,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     let chart = Chart {
                         title: "Exit case: time to the exit / IDM/MOBIL's during training".into(),
                         x_label: "training samples".into(),
-                        y_label: "T̄ / T̄ IDM/MOBIL".into(),
+                        y_label: "mean time to the exit / IDM/MOBIL's".into(),
                         series: series_by_belief(&rows, |r| r.exit_time.map(|x| (x / t, 0.0))),
                         references: refs
                             .iter()
@@ -449,7 +578,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                 let title = format!("Exit case: learned V on an empty road ({samples} samples)");
                 let svg = out.join("exit-value-map.svg");
                 value_map(
-                    SVGBackend::new(&svg, (900, 360)).into_drawing_area(),
+                    SVGBackend::new(&svg, (1200, 420)).into_drawing_area(),
                     &w,
                     &title,
                 )?;
@@ -457,7 +586,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                 if png {
                     let p = out.join("exit-value-map.png");
                     value_map(
-                        BitMapBackend::new(&p, (900, 360)).into_drawing_area(),
+                        BitMapBackend::new(&p, (1200, 420)).into_drawing_area(),
                         &w,
                         &title,
                     )?;
@@ -503,7 +632,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
             continue;
         }
         let (y_label, refs) = match case {
-            Case::Continuous => ("v̄ / v̄ IDM/MOBIL", vec![]),
+            Case::Continuous => ("mean speed / IDM/MOBIL's", vec![]),
             Case::Exit => (
                 "exit success (fraction)",
                 baseline("exit", "idm-mobil")
@@ -515,7 +644,10 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
         let chart = Chart {
             title: format!(
                 "{} case: performance against search iterations n",
-                case.name()
+                match case {
+                    Case::Continuous => "Continuous",
+                    Case::Exit => "Exit",
+                }
             ),
             x_label: "MCTS iterations n".into(),
             y_label: y_label.into(),
