@@ -5,7 +5,9 @@
 //! computed with `libm` (no `std`); each call consumes exactly two 32-bit outputs, so how many
 //! numbers a step draws never depends on their values.
 
-use rand_core::RngCore;
+use core::convert::Infallible;
+
+use rand_core::{Rng as _, TryRng};
 use rand_pcg::Pcg32;
 
 /// A seeded, reproducible random-number generator.
@@ -93,18 +95,22 @@ impl Rng {
     }
 }
 
-/// `rand_core`'s generator trait, so that a zerodrive [`Rng`] can drive code written against it
-/// (e.g. `rand`'s distributions on the host). The 32- and 64-bit outputs are the inherent
-/// methods' (the same stream); bytes come from `rand_core`'s little-endian fill.
-impl RngCore for Rng {
-    fn next_u32(&mut self) -> u32 {
-        self.inner.next_u32()
+/// `rand_core`'s generator traits (0.10: `TryRng` with an infallible error, hence `rand_core::Rng`
+/// by its blanket impl — the trait 0.9 called `RngCore`), so that a zerodrive [`Rng`] can drive
+/// code written against them (e.g. `rand`'s distributions on the host). The 32- and 64-bit
+/// outputs are the inherent methods' (the same stream); bytes come from `rand_pcg`'s
+/// little-endian fill.
+impl TryRng for Rng {
+    type Error = Infallible;
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        Ok(self.inner.next_u32())
     }
-    fn next_u64(&mut self) -> u64 {
-        self.inner.next_u64()
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        Ok(self.inner.next_u64())
     }
-    fn fill_bytes(&mut self, dest: &mut [u8]) {
-        self.inner.fill_bytes(dest)
+    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Infallible> {
+        self.inner.fill_bytes(dest);
+        Ok(())
     }
 }
 
@@ -120,15 +126,28 @@ pub fn splitmix64(x: u64) -> u64 {
 mod tests {
     use super::*;
 
-    /// The `RngCore` impl is the same stream as the inherent methods.
+    /// The `rand_core::Rng` impl is the same stream as the inherent methods.
     #[test]
     fn rng_core_is_the_same_stream() {
         let (mut a, mut b) = (Rng::from_seed(9), Rng::from_seed(9));
-        assert_eq!(RngCore::next_u32(&mut a), b.next_u32());
-        assert_eq!(RngCore::next_u64(&mut a), b.next_u64());
+        assert_eq!(rand_core::Rng::next_u32(&mut a), b.next_u32());
+        assert_eq!(rand_core::Rng::next_u64(&mut a), b.next_u64());
         let mut bytes = [0u8; 8];
-        a.fill_bytes(&mut bytes);
+        rand_core::Rng::fill_bytes(&mut a, &mut bytes);
         assert_eq!(u64::from_le_bytes(bytes), b.next_u64());
+    }
+
+    /// The stream itself, pinned: a dependency update that changed it would change every
+    /// committed result (values recorded with rand_pcg 0.9).
+    #[test]
+    fn the_stream_is_pinned() {
+        let mut a = Rng::with_stream(1, 3);
+        let xs: [u32; 4] = core::array::from_fn(|_| a.next_u32());
+        let mut bytes = [0u8; 5];
+        rand_core::Rng::fill_bytes(&mut a, &mut bytes);
+        assert_eq!(xs, [870_932_485, 3_362_365_233, 889_741_353, 2_900_300_352]);
+        assert_eq!(bytes, [167, 126, 131, 206, 185]);
+        assert_eq!(a.next_u64(), 7_605_119_355_790_009_928);
     }
 
     #[test]
