@@ -208,7 +208,9 @@ pub fn legal_actions(scene: &Scene, drivers: &Drivers, params: &Params) -> Actio
         // Continue or go back: the ego already occupies both lanes, so either is safe. The
         // authors' code prunes both when the ego could not stop behind its leader, and then
         // (its "hack") allows only finishing the change.
-        if params.authors() && !authors_can_stop_behind_leader(scene, params, None) {
+        if params.authors()
+            && !authors_can_stop_behind_leader(scene, params, None, -params.b_max + 1.0)
+        {
             mask.insert(lane_action_towards(ego.lane_change));
             return mask;
         }
@@ -245,9 +247,14 @@ fn lane_action_towards(dir: i8) -> Action {
 }
 
 /// The authors' first safety test (`no_crash_model.jl`, `is_safe` with `max_safe_acc`): the
-/// nearest vehicle ahead in the lanes the ego occupies — and in `target`, if given — leaves a max
-/// safe acceleration above `−b_max + 1` (their margin for the 0.75 s step).
-fn authors_can_stop_behind_leader(scene: &Scene, params: &Params, target: Option<u8>) -> bool {
+/// nearest vehicle ahead in the lanes the ego occupies — and in `target`, if given — leaves the ego
+/// a max safe acceleration above `above`.
+fn authors_can_stop_behind_leader(
+    scene: &Scene,
+    params: &Params,
+    target: Option<u8>,
+    above: f32,
+) -> bool {
     let own = scene.leader(0, params);
     let lead = match target {
         Some(t) => crate::scene::nearer(own, scene.leader_in_lane(0, t, None, params)),
@@ -255,18 +262,26 @@ fn authors_can_stop_behind_leader(scene: &Scene, params: &Params, target: Option
     };
     lead.is_none_or(|l| {
         crate::model::max_safe_acceleration(l.gap, scene.ego.v, l.v, params.b_max, params.dt)
-            > -params.b_max + 1.0
+            > above
     })
 }
 
-/// The authors' ego lane-change pruning (`no_crash_model.jl`, `is_safe`), for a change from the
-/// centre of a lane into `target`: the ego can stop behind the nearest vehicle ahead in its own
-/// and the target lane (`authors_can_stop_behind_leader`); the nearest vehicle ahead in either
-/// lane is more than `min_lane_change_gap` (one car length) away; and *every* vehicle behind in
-/// either lane is more than that away and could still stop behind the ego (max safe acceleration
-/// defined and at least `−b_max + 1`). No IDM test: the authors' pruning is kinematic.
-pub fn authors_lane_change_is_safe(scene: &Scene, params: &Params, target: u8) -> bool {
-    if !authors_can_stop_behind_leader(scene, params, Some(target)) {
+/// The authors' `is_safe` (`no_crash_model.jl`) for a lane change from the centre of a lane into
+/// `target`, with its two thresholds as parameters: the ego's max safe acceleration behind the
+/// nearest vehicle ahead in its own or the target lane must be above `front_above`
+/// (`authors_can_stop_behind_leader`); the nearest vehicle ahead in either lane must be more
+/// than `min_lane_change_gap` (one car length) away; and *every* vehicle behind in
+/// either lane must be more than that away with a max safe acceleration behind the ego of at
+/// least `rear_at_least` (an undefined one comes back as `−b_max`, which fails). Kinematic: no
+/// IDM or MOBIL test of the vehicles' intentions.
+fn authors_is_safe(
+    scene: &Scene,
+    params: &Params,
+    target: u8,
+    front_above: f32,
+    rear_at_least: f32,
+) -> bool {
+    if !authors_can_stop_behind_leader(scene, params, Some(target), front_above) {
         return false;
     }
     let own = scene.ego.half_lane / 2;
@@ -285,11 +300,35 @@ pub fn authors_lane_change_is_safe(scene: &Scene, params: &Params, target: u8) -
             return true;
         }
         let gap = ego.x - car.x - 0.5 * (scene.length(0, params) + scene.length(i, params));
-        // An undefined max safe acceleration comes back as `−b_max`, which fails too.
         gap > margin
             && crate::model::max_safe_acceleration(gap, car.v, ego.v, params.b_max, params.dt)
-                >= -params.b_max + 1.0
+                >= rear_at_least
     })
+}
+
+/// The authors' ego lane-change pruning of the search's (semantic) actions: `authors_is_safe`
+/// with both thresholds at `−b_max + 1` ("+1 because of time delay when using big sampling
+/// steps", their comment): the ego can brake hard enough behind the vehicle ahead, and every
+/// vehicle behind can brake hard enough behind the ego.
+pub fn authors_lane_change_is_safe(scene: &Scene, params: &Params, target: u8) -> bool {
+    let hard = -params.b_max + 1.0;
+    authors_is_safe(scene, params, target, hard, hard)
+}
+
+/// The same check for a heuristic's (non-semantic) lane change — the authors' exit baseline and
+/// standard MCTS's exit rollouts (`IDMLaneSeekingPolicy` in `heuristics.jl`, `is_safe` with
+/// `a.semantic == 0`): the ego's own IDM acceleration `ego_acc` this step must be below its max
+/// safe acceleration, and every vehicle behind must be able to *accelerate* at
+/// `1.5 × a` of the most aggressive driver (`max_accel` of their behaviour generator,
+/// `behavior_gen.jl`) and still stop behind the ego. Much stricter behind than the pruning.
+pub fn authors_heuristic_lane_change_is_safe(
+    scene: &Scene,
+    params: &Params,
+    target: u8,
+    ego_acc: f32,
+) -> bool {
+    let max_accel = 1.5 * crate::params::DriverParams::AGGRESSIVE.a;
+    authors_is_safe(scene, params, target, ego_acc, max_accel)
 }
 
 #[cfg(test)]
@@ -441,6 +480,38 @@ mod tests {
         let mask = legal_actions(&s, &d, &p);
         assert_eq!((mask.len(), mask.contains(Action::Left)), (1, true));
         assert_eq!(legal_actions(&s, &d, &Params::default()).len(), 2);
+    }
+
+    /// The heuristic's check (the exit baseline's) is the pruning's with stricter thresholds:
+    /// a follower that could brake behind the ego but not accelerate at 1.5 × 2 m/s² refuses it,
+    /// and so does an ego whose own acceleration is above its max safe one.
+    #[test]
+    fn authors_heuristic_lane_changes_need_room_to_accelerate_behind() {
+        let p = Params::preset(crate::Preset::Authors, crate::Case::Exit);
+        let ego = VehicleState::in_lane(0.0, 25.0, 1);
+        let follower = VehicleState::in_lane(-20.0, 25.0, 0);
+        let (s, _) = scene(ego, &[follower]);
+        assert!(authors_lane_change_is_safe(&s, &p, 0));
+        assert!(!authors_heuristic_lane_change_is_safe(&s, &p, 0, 0.0));
+        // Far behind, it could accelerate hard and still stop: allowed.
+        let far = VehicleState::in_lane(-120.0, 25.0, 0);
+        let (s, _) = scene(ego, &[far]);
+        assert!(authors_heuristic_lane_change_is_safe(&s, &p, 0, 0.0));
+        // A slower car 38 m ahead in the target lane: the pruning allows the change for an ego
+        // that can still brake hard, the heuristic not for an ego that would accelerate.
+        let slow = VehicleState::in_lane(38.0, 20.0, 0);
+        let (s, _) = scene(ego, &[slow]);
+        let max_safe = crate::model::max_safe_acceleration(
+            38.0 - 0.5 * (s.length(0, &p) + s.length(1, &p)),
+            25.0,
+            20.0,
+            p.b_max,
+            p.dt,
+        );
+        assert!(max_safe > -p.b_max + 1.0 && max_safe < 1.0, "{max_safe}");
+        assert!(authors_lane_change_is_safe(&s, &p, 0));
+        assert!(!authors_heuristic_lane_change_is_safe(&s, &p, 0, 1.0));
+        assert!(authors_heuristic_lane_change_is_safe(&s, &p, 0, max_safe - 0.1));
     }
 
     #[test]

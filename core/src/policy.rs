@@ -8,12 +8,14 @@
 //! - [`LaneChangeRule::Mobil`] (`idm-mobil`): when MOBIL with the ego's normal-driver parameters
 //!   wants it.
 //! - [`LaneChangeRule::ExitRight`] (`exit-idm`): to the right whenever MOBIL's safety criterion
-//!   holds.
+//!   holds; on the `authors` preset whenever their kinematic check of a heuristic's lane change
+//!   holds ([`crate::action::authors_heuristic_lane_change_is_safe`]), as their
+//!   `IDMLaneSeekingPolicy` does.
 //!
 //! A lane change resets the ACC to `v_set = v_des` and `T_set` = the actual time gap on the grid
 //! (MODEL.md §3); these policies do not steer `T_set` back to the normal 1.5 s afterwards.
 
-use crate::action::{Action, ActionMask};
+use crate::action::{Action, ActionMask, authors_heuristic_lane_change_is_safe};
 use crate::mobil;
 use crate::params::Params;
 use crate::scene::{Drivers, Scene};
@@ -49,6 +51,14 @@ pub fn rule_based_action(
     let wanted = match rule {
         LaneChangeRule::Never => None,
         LaneChangeRule::Mobil => mobil::decide(scene, drivers, params, 0),
+        // The authors' exit heuristic checks its (non-semantic) lane change kinematically, with
+        // the ego's own IDM acceleration, not with MOBIL's safety criterion.
+        LaneChangeRule::ExitRight if params.authors() => {
+            let lane = ego.half_lane / 2;
+            let acc = mobil::idm_towards(scene, drivers, params, 0, scene.leader(0, params));
+            (lane > 0 && authors_heuristic_lane_change_is_safe(scene, params, lane - 1, acc))
+                .then_some(-1)
+        }
         LaneChangeRule::ExitRight => mobil::evaluate(scene, drivers, params, 0, -1)
             .filter(|e| e.safe)
             .map(|_| -1),
