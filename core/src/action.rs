@@ -511,7 +511,12 @@ mod tests {
         assert!(max_safe > -p.b_max + 1.0 && max_safe < 1.0, "{max_safe}");
         assert!(authors_lane_change_is_safe(&s, &p, 0));
         assert!(!authors_heuristic_lane_change_is_safe(&s, &p, 0, 1.0));
-        assert!(authors_heuristic_lane_change_is_safe(&s, &p, 0, max_safe - 0.1));
+        assert!(authors_heuristic_lane_change_is_safe(
+            &s,
+            &p,
+            0,
+            max_safe - 0.1
+        ));
     }
 
     #[test]
