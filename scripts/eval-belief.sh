@@ -3,17 +3,21 @@
 # from the sensor view with the particle filter (pf) and with the true drivers (omniscient):
 # the gap is the value of inferring driver intent. Writes results/mcts-<case>-<belief>-n2000.json;
 # an existing result is kept (delete it to rerun).
+# MODEL=authors evaluates the authors' model preset instead and writes under results/authors/
+# (MCTS/NN with weights/authors/<case>.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+model="${MODEL:-paper-text}"
+res=results; [ "$model" = paper-text ] || res="results/$model"
 bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
 [ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
-mkdir -p results
+mkdir -p "$res"
 for c in exit continuous; do
   for b in omniscient pf; do
-    out="results/mcts-$c-$b-n2000.json"
+    out="$res/mcts-$c-$b-n2000.json"
     if [ -s "$out" ]; then echo "keeping $out"; continue; fi
     "$bin" eval --case "$c" --agent mcts --episodes 100 --seed 1 \
-      --iterations 2000 --belief "$b" --json > "$out.tmp"
+      --iterations 2000 --belief "$b" --model "$model" --json > "$out.tmp"
     mv "$out.tmp" "$out"
   done
 done

@@ -3,19 +3,24 @@
 # shipped int8 weights) and standard MCTS, both searching the observed vehicles with their true
 # drivers (--belief omniscient, as the authors' runs), on the 100 evaluation episodes (seed 1).
 # Writes results/sweep/<case>-<agent>-n<n>.json; an existing file is kept (delete it to rerun).
+# MODEL=authors evaluates the authors' model preset instead and writes results/authors/sweep/
+# (MCTS/NN with weights/authors/<case>.safetensors).
 # Usage: scripts/sweep.sh <continuous|exit> <mcts-nn|mcts> [n …]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+model="${MODEL:-paper-text}"
+res=results; [ "$model" = paper-text ] || res="results/$model"
 case_="$1"; agent="$2"; shift 2
+net=(); [ "$model" = paper-text ] || [ "$agent" != mcts-nn ] || net=(--weights "weights/$model/$case_.safetensors")
 ns=("$@"); [ ${#ns[@]} -gt 0 ] || ns=(1 3 10 30 100 300 1000 2000)
 bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
 [ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
-mkdir -p results/sweep
+mkdir -p "$res/sweep"
 for n in "${ns[@]}"; do
-  out="results/sweep/$case_-$agent-n$n.json"
+  out="$res/sweep/$case_-$agent-n$n.json"
   if [ -s "$out" ]; then echo "keeping $out"; continue; fi
   "$bin" eval --case "$case_" --agent "$agent" --episodes 100 --seed 1 --iterations "$n" \
-    --belief omniscient --json > "$out.tmp"
+    --belief omniscient --model "$model" "${net[@]}" --json > "$out.tmp"
   mv "$out.tmp" "$out"
   echo "wrote $out"
 done

@@ -579,16 +579,22 @@ fn calibration(
 /// The commands after `train` that made an exported file.
 fn export_commands(
     run_dir: &Path,
+    weights_dir: &Path,
     snapshot: Option<u64>,
     selection: Option<&serde_json::Value>,
 ) -> String {
     let run = run_dir.display();
+    let weights = if weights_dir == Path::new("weights") {
+        String::new()
+    } else {
+        format!(" --weights {}", weights_dir.display())
+    };
     match (snapshot, selection) {
-        (None, _) => format!("; zerodrive export --run {run}"),
-        (Some(n), None) => format!("; zerodrive export --run {run} --snapshot {n}"),
+        (None, _) => format!("; zerodrive export --run {run}{weights}"),
+        (Some(n), None) => format!("; zerodrive export --run {run}{weights} --snapshot {n}"),
         (Some(n), Some(sel)) => format!(
             "; zerodrive select --run {run} --from {} --episodes {} --seed {}; \
-             zerodrive export --run {run} --snapshot {n}",
+             zerodrive export --run {run}{weights} --snapshot {n}",
             sel["from_samples"], sel["episodes"], sel["seed"]
         ),
     }
@@ -692,8 +698,10 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u6
         }
     };
     let file = format!("{}.safetensors", case.name());
-    std::fs::write(weights_dir.join(&file), &bytes)
-        .map_err(|e| format!("cannot write {file}: {e}"))?;
+    std::fs::create_dir_all(weights_dir)
+        .map_err(|e| format!("cannot create {}: {e}", weights_dir.display()))?;
+    let path = weights_dir.join(&file);
+    std::fs::write(&path, &bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     let manifest_path = weights_dir.join("manifest.json");
     let mut manifest: Vec<serde_json::Value> = std::fs::read_to_string(&manifest_path)
         .ok()
@@ -710,9 +718,15 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u6
         calibration,
         source_commit: summary.source_commit.clone(),
         command: format!(
-            "zerodrive train --case {} --out {} --samples {} --seed {} --iterations {} \
+            "zerodrive train --case {}{} --out {} --samples {} --seed {} --iterations {} \
              --eval-every {} --eval-episodes {} --eval-beliefs {}{}",
             o.case,
+            // The model preset, where it is not the default.
+            if o.model == paper_text() {
+                String::new()
+            } else {
+                format!(" --model {}", o.model)
+            },
             run_dir.display(),
             o.samples,
             o.seed,
@@ -720,7 +734,7 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u6
             o.eval_every,
             o.eval_episodes,
             o.eval_beliefs.join(","),
-            export_commands(run_dir, snapshot, selection.as_ref()),
+            export_commands(run_dir, weights_dir, snapshot, selection.as_ref()),
         ),
         evaluation: Some(evaluation),
         selection,
