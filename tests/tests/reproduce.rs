@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_core::{Case, GenerativeModel, Preset};
 use zerodrive_sim::agents::{AgentKind, AgentOptions, BeliefMode, NetKind};
 use zerodrive_sim::eval::{Summary, evaluate};
 
@@ -17,8 +17,19 @@ fn committed(name: &str) -> Summary {
 }
 
 fn rerun(file: &str, case: Case, agent: AgentKind, opts: AgentOptions, episodes: usize) {
+    rerun_on(Preset::PaperText, file, case, agent, opts, episodes);
+}
+
+fn rerun_on(
+    preset: Preset,
+    file: &str,
+    case: Case,
+    agent: AgentKind,
+    opts: AgentOptions,
+    episodes: usize,
+) {
     let want = committed(file);
-    let model = GenerativeModel::paper(case);
+    let model = GenerativeModel::preset(preset, case);
     let make = || agent.build_opts(&opts, case).unwrap();
     let got = evaluate(&model, agent.name(), make, episodes, want.seed, false).unwrap();
     assert_eq!(
@@ -84,4 +95,31 @@ fn baselines_reproduce() {
     ] {
         rerun(file, case, agent, AgentOptions::default(), 20);
     }
+}
+
+/// The `authors` preset's results (M9): its exit baseline, and MCTS/NN with the `authors`
+/// network read from `weights/authors/` at run time.
+#[test]
+fn authors_results_reproduce() {
+    rerun_on(
+        Preset::Authors,
+        "authors/baselines/exit-exit-idm.json",
+        Case::Exit,
+        AgentKind::ExitIdm,
+        AgentOptions::default(),
+        20,
+    );
+    let weights =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../weights/authors/exit.safetensors");
+    rerun_on(
+        Preset::Authors,
+        "authors/mcts-nn-exit-omniscient-i8-n2000.json",
+        Case::Exit,
+        AgentKind::MctsNn,
+        AgentOptions {
+            weights: Some(weights),
+            ..search(BeliefMode::Omniscient)
+        },
+        2,
+    );
 }
