@@ -234,6 +234,27 @@ fn scenario_reports_every_run() {
     assert_eq!(v["scenario"], "exit-special");
     assert_eq!(v["runs"].as_array().unwrap().len(), 3);
     assert_eq!(v["runs"][2]["seed"], 12);
+    assert_eq!(v["model"], "paper-text");
+    // --weights is mcts-nn's only, and a missing file fails before the first run.
+    let bad = zerodrive(&[
+        "scenario",
+        "exit-special",
+        "--agent",
+        "idm",
+        "--weights",
+        "weights/exit.safetensors",
+    ]);
+    assert!(!bad.status.success());
+    let bad = zerodrive(&[
+        "scenario",
+        "exit-special",
+        "--agent",
+        "mcts-nn",
+        "--weights",
+        "/nonexistent/exit.safetensors",
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent/exit.safetensors"));
     let bad = zerodrive(&["scenario", "cloverleaf", "--agent", "idm"]);
     assert!(!bad.status.success());
     let bad = zerodrive(&["scenario", "exit-special", "--agent", "idm", "--runs", "0"]);

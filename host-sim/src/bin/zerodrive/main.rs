@@ -329,8 +329,12 @@ fn describe_search(agent: AgentKind, opts: &AgentOptions) -> String {
         (AgentKind::MctsNn, NetKind::F32) => ", f32 network",
         _ => "",
     };
+    let weights = match (agent, &opts.weights) {
+        (AgentKind::MctsNn, Some(w)) => format!(", weights {}", w.display()),
+        _ => String::new(),
+    };
     format!(
-        "{}: n = {}, belief {}{net}",
+        "{}: n = {}, belief {}{net}{weights}",
         agent.name(),
         opts.iterations,
         opts.belief.name()

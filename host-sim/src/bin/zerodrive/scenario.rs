@@ -27,6 +27,10 @@ pub struct Args {
     /// Forward pass of mcts-nn [default: i8, the deployed path].
     #[arg(long, value_enum)]
     pub net: Option<NetKind>,
+    /// Weights file for mcts-nn instead of the weights baked into the core (e.g. an `authors`
+    /// network from weights/authors/ with `--model authors`).
+    #[arg(long)]
+    pub weights: Option<PathBuf>,
     /// Model preset.
     #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
     pub model: ModelArg,
@@ -48,13 +52,23 @@ pub fn run(a: Args) -> Result<()> {
         iterations,
         belief,
         net,
+        weights,
         model,
         out,
         json,
     } = a;
 
     let end = seed.checked_add(runs).ok_or("--seed + --runs overflows")?;
-    let opts = search_options(agent, iterations, belief, net)?;
+    refuse_inapplicable(
+        agent,
+        &[("--weights", weights.is_some(), |a| a == AgentKind::MctsNn)],
+    )?;
+    let opts = AgentOptions {
+        weights,
+        ..search_options(agent, iterations, belief, net)?
+    };
+    // Fail on a bad weights file before the first run.
+    agent.build_opts(&opts, name.build_with(model.into())?.model.case())?;
     run_scenario(name, model.into(), agent, seed..end, &opts, out, json)
 }
 
@@ -125,10 +139,12 @@ fn run_scenario(
                     NetKind::I8 => "i8",
                     NetKind::F32 => "f32",
                 }),
+                "weights": opts.weights.as_ref().map(|w| w.display().to_string()),
             })
         });
         let v = serde_json::json!({
             "scenario": name.name(), "agent": agent.name(), "search": search,
+            "model": preset.name(),
             "solved": solved, "runs": runs,
         });
         println!("{v}");
