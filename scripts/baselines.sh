@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Evaluates the three rule-based baselines on both cases (100 episodes, seed 1); writes
-# results/baselines/<case>-<agent>.json (the reference lines of the figures and RESULTS.md's
-# baseline rows) and prints each as one JSON line. MODEL=authors runs the authors' model preset
-# instead and writes results/authors/baselines/.
+# <case>-<agent>.json (the reference lines of the figures and RESULTS.md's baseline rows) and
+# prints each as one JSON line. MODEL=authors (the default) writes results/authors/baselines/,
+# MODEL=paper-text results/baselines/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-model="${MODEL:-paper-text}"
+model="${MODEL:-authors}"
 dir=results/baselines; [ "$model" = paper-text ] || dir="results/$model/baselines"
 cargo build --release -q
 mkdir -p "$dir"

@@ -1,13 +1,12 @@
 #!/usr/bin/env bash
 # Standard MCTS (n = 2000) on the 100 fixed evaluation episodes (seed 1) of both cases, planning
 # from the sensor view with the particle filter (pf) and with the true drivers (omniscient):
-# the gap is the value of inferring driver intent. Writes results/mcts-<case>-<belief>-n2000.json;
+# the gap is the value of inferring driver intent. Writes mcts-<case>-<belief>-n2000.json;
 # an existing result is kept (delete it to rerun).
-# MODEL=authors evaluates the authors' model preset instead and writes under results/authors/
-# (MCTS/NN with weights/authors/<case>.safetensors).
+# MODEL=authors (the default) writes under results/authors/, MODEL=paper-text under results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-model="${MODEL:-paper-text}"
+model="${MODEL:-authors}"
 res=results; [ "$model" = paper-text ] || res="results/$model"
 bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
 [ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q

@@ -1,12 +1,11 @@
 #!/usr/bin/env bash
 # Standard MCTS at the paper's n = 2000 on the 100 fixed evaluation episodes (seed 1) of both
-# cases; writes results/mcts-<case>-n2000.json. Long: about 20 min (exit) and 40 min
+# cases; writes mcts-<case>-n2000.json. Long: about 20 min (exit) and 40 min
 # (continuous) on a 2-core machine. An existing result file is kept (delete it to rerun).
-# MODEL=authors evaluates the authors' model preset instead and writes under results/authors/
-# (MCTS/NN with weights/authors/<case>.safetensors).
+# MODEL=authors (the default) writes under results/authors/, MODEL=paper-text under results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-model="${MODEL:-paper-text}"
+model="${MODEL:-authors}"
 res=results; [ "$model" = paper-text ] || res="results/$model"
 cargo build --release -q
 mkdir -p "$res"

@@ -1,17 +1,16 @@
 #!/usr/bin/env bash
 # Both of the paper's scenarios for every agent (8 noise seeds, 0–7; n = 2000 for the search
-# agents, MCTS/NN on the shipped weights): results/scenarios/<scenario>-<agent>.json and the
-# first run drawn to docs/figures/scenario-<scenario>-<agent>.svg. Keeps existing results.
-# MODEL=authors runs the authors' model preset instead (MCTS/NN with
-# weights/authors/<case>.safetensors) and writes results/authors/scenarios/<scenario>-<agent>.json
-# and .svg.
+# agents, MCTS/NN on the network baked for the model preset). MODEL=authors (the default)
+# writes results/authors/scenarios/<scenario>-<agent>.json and the first run drawn beside it
+# (.svg); MODEL=paper-text writes results/scenarios/… and docs/figures/scenario-<scenario>-<agent>.svg.
+# Keeps existing results.
 # Usage: scripts/scenarios.sh [double-lane-change|exit-special …]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
 [ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
 names=("$@"); [ ${#names[@]} -gt 0 ] || names=(double-lane-change exit-special)
-model="${MODEL:-paper-text}"
+model="${MODEL:-authors}"
 res=results; fig=docs/figures
 [ "$model" = paper-text ] || { res="results/$model"; fig="$res/scenarios"; }
 mkdir -p "$res/scenarios" "$fig"
@@ -21,14 +20,8 @@ for s in "${names[@]}"; do
     if [ -s "$out" ]; then echo "keeping $out"; continue; fi
     # The committed results searched the true state (the default before the deployed `pf`).
     belief=(); case "$a" in mcts|mcts-nn) belief=(--belief true-state) ;; esac
-    # The exit-special scenario is the exit case, double-lane-change the continuous one.
-    net=()
-    if [ "$model" != paper-text ] && [ "$a" = mcts-nn ]; then
-      c=continuous; [ "$s" = exit-special ] && c=exit
-      net=(--weights "weights/$model/$c.safetensors")
-    fi
     "$bin" scenario "$s" --agent "$a" --seed 0 --runs 8 --iterations 2000 "${belief[@]}" \
-      --model "$model" "${net[@]}" --out "$fig/scenario-$s-$a.svg" --json > "$out.tmp"
+      --model "$model" --out "$fig/scenario-$s-$a.svg" --json > "$out.tmp"
     mv "$out.tmp" "$out"
     echo "wrote $out"
   done

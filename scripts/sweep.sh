@@ -1,17 +1,15 @@
 #!/usr/bin/env bash
 # Performance against the number of search iterations n (the paper's figures): MCTS/NN (the
-# shipped int8 weights) and standard MCTS, both searching the observed vehicles with their true
+# int8 network baked for the model preset) and standard MCTS, both searching the observed vehicles with their true
 # drivers (--belief omniscient, as the authors' runs), on the 100 evaluation episodes (seed 1).
-# Writes results/sweep/<case>-<agent>-n<n>.json; an existing file is kept (delete it to rerun).
-# MODEL=authors evaluates the authors' model preset instead and writes results/authors/sweep/
-# (MCTS/NN with weights/authors/<case>.safetensors).
+# MODEL=authors (the default) writes results/authors/sweep/<case>-<agent>-n<n>.json,
+# MODEL=paper-text results/sweep/…; an existing file is kept (delete it to rerun).
 # Usage: scripts/sweep.sh <continuous|exit> <mcts-nn|mcts> [n …]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-model="${MODEL:-paper-text}"
+model="${MODEL:-authors}"
 res=results; [ "$model" = paper-text ] || res="results/$model"
 case_="$1"; agent="$2"; shift 2
-net=(); [ "$model" = paper-text ] || [ "$agent" != mcts-nn ] || net=(--weights "weights/$model/$case_.safetensors")
 ns=("$@"); [ ${#ns[@]} -gt 0 ] || ns=(1 3 10 30 100 300 1000 2000)
 bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
 [ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
@@ -20,7 +18,7 @@ for n in "${ns[@]}"; do
   out="$res/sweep/$case_-$agent-n$n.json"
   if [ -s "$out" ]; then echo "keeping $out"; continue; fi
   "$bin" eval --case "$case_" --agent "$agent" --episodes 100 --seed 1 --iterations "$n" \
-    --belief omniscient --model "$model" "${net[@]}" --json > "$out.tmp"
+    --belief omniscient --model "$model" --json > "$out.tmp"
   mv "$out.tmp" "$out"
   echo "wrote $out"
 done

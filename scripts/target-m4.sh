@@ -84,8 +84,9 @@ else
   for nodes in exact compact; do
     echo "== recording the HIL log on the host ($nodes nodes)"
     log="$fw/target/m4-drive-$nodes.zdlog"
+    # paper-text: the preset every M7/M8 count in BENCHMARKS.md was measured on.
     cargo run --release -q -p zerodrive-sim -- record --case exit --agent mcts-nn --net i8 \
-      --episodes 1 --seed "$seed" --iterations "$iterations" --nodes "$nodes" --out "$log"
+      --model paper-text --episodes 1 --seed "$seed" --iterations "$iterations" --nodes "$nodes" --out "$log"
     run_firmware "$log"
   done
 fi

@@ -29,8 +29,8 @@
 //!
 //! # Choosing the evaluator
 //!
-//! [`EvaluatorKind::BakedI8`] (the deployed default: the int8 network of the case, baked into the
-//! binary at build time), [`EvaluatorKind::BakedF32`], or [`EvaluatorKind::Uniform`] (uniform prior, value 0:
+//! [`EvaluatorKind::BakedI8`] (the deployed default: the int8 network of the case trained on the
+//! model preset's own model, baked into the binary at build time), [`EvaluatorKind::BakedF32`], or [`EvaluatorKind::Uniform`] (uniform prior, value 0:
 //! with [`SearchConfig::STANDARD_MCTS`] this is the standard-MCTS baseline). A host that loads
 //! weights at run time (training, `--weights file`) passes its evaluator to
 //! [`Controller::decide_with`] instead; the rest of the unit is the same.
@@ -52,10 +52,11 @@ use crate::search::{
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[repr(u8)]
 pub enum EvaluatorKind {
-    /// The case's int8 network baked in at build time — the deployed default.
+    /// The case's int8 network for the model's preset, baked in at build time — the deployed
+    /// default.
     #[default]
     BakedI8 = 0,
-    /// The case's f32 network baked in at build time.
+    /// The case's f32 network for the model's preset, baked in at build time.
     BakedF32 = 1,
     /// Uniform prior over the unpruned actions, value 0 (standard MCTS).
     Uniform = 2,
@@ -212,8 +213,8 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
 
     /// Switches to the model preset `preset` for the configured case (the evaluator and search
     /// parameters stay), forgets the belief and reseeds with `seed`, as [`Self::configure`]
-    /// would. The baked networks were trained on [`Preset::PaperText`](crate::Preset); the
-    /// `authors` preset plans with them too, but the networks trained for it are not shipped yet.
+    /// would. The baked evaluators follow the preset: each preset plans with the networks
+    /// trained on its own model ([`baked`]).
     pub fn set_preset(&mut self, preset: crate::Preset, seed: u64) -> Result<(), Error> {
         self.check()?;
         self.configure(Setup {
@@ -261,7 +262,7 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
         match network {
             EvaluatorKind::BakedI8 => {
                 let mut ev = NetworkI8 {
-                    network: baked::i8_network(case),
+                    network: baked::i8_network(params.preset, case),
                     params,
                     case,
                 };
@@ -269,7 +270,7 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
             }
             EvaluatorKind::BakedF32 => {
                 let mut ev = NetworkF32 {
-                    weights: baked::f32_weights(case),
+                    weights: baked::f32_weights(params.preset, case),
                     params,
                     case,
                 };

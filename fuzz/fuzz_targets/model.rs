@@ -89,8 +89,8 @@ fuzz_target!(|input: Input| {
     let mut rng = Rng::from_seed(input.seed);
     for &a in input.actions.iter().take(30) {
         let f = Features::of(&scene, model.params(), case);
-        let _ = baked::i8_network(case).forward(&f);
-        let _ = baked::f32_weights(case).forward(&f);
+        let _ = baked::i8_network(model.params().preset, case).forward(&f);
+        let _ = baked::f32_weights(model.params().preset, case).forward(&f);
         let _ = model.legal_actions(&scene, &drivers);
         let Some(action) = Action::from_index(a as usize % 5) else {
             return;

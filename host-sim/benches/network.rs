@@ -6,7 +6,7 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::network::{Features, NetworkWeights, baked};
-use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_core::{Case, GenerativeModel, Preset};
 use zerodrive_sim::episode::initial_state;
 use zerodrive_sim::seeds::episode_seed;
 
@@ -46,8 +46,8 @@ fn forward(c: &mut Criterion) {
         NetworkWeights::macs(20)
     );
     let (w, q) = (
-        baked::f32_weights(Case::Continuous),
-        baked::i8_network(Case::Continuous),
+        baked::f32_weights(Preset::PaperText, Case::Continuous),
+        baked::i8_network(Preset::PaperText, Case::Continuous),
     );
     let mut group = c.benchmark_group("forward");
     for filled in [8usize, 15, 20] {

@@ -1,6 +1,8 @@
 //! `zerodrive demo`: the deployed configuration at a glance — MCTS/NN on the weights baked into
 //! the core (int8) with the particle filter, against IDM/MOBIL, on a handful of exit-case
-//! evaluation episodes and the `exit-special` scenario, plus one episode drawn as SVG.
+//! evaluation episodes and the `exit-special` scenario, plus one episode drawn as SVG; on one
+//! model preset (the CLI's default: `authors`, the model that produced the paper's tables),
+//! with the network trained on it.
 //!
 //! Sized to finish in well under two minutes on a 2-core machine; the full 100-episode numbers are
 //! `zerodrive eval` and RESULTS.md.
@@ -8,7 +10,7 @@
 use crate::Result;
 use std::path::Path;
 
-use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_core::{Case, GenerativeModel, Preset};
 
 use crate::agents::{AgentKind, AgentOptions, BeliefMode, NetKind};
 use crate::episode::{initial_state, run_from};
@@ -26,6 +28,8 @@ pub struct DemoOptions {
     pub scenario_runs: u64,
     /// Search iterations per decision.
     pub iterations: u32,
+    /// Model preset of the simulation, the search and the baked network.
+    pub preset: Preset,
 }
 
 impl Default for DemoOptions {
@@ -34,6 +38,7 @@ impl Default for DemoOptions {
             episodes: 10,
             scenario_runs: 4,
             iterations: 2000,
+            preset: Preset::Authors,
         }
     }
 }
@@ -50,7 +55,8 @@ struct Row {
 
 /// Runs the demo, prints its table, and writes the SVG of episode 0 driven by MCTS/NN to `svg`.
 pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String> {
-    let model = GenerativeModel::paper(Case::Exit);
+    let preset = opts.preset;
+    let model = GenerativeModel::preset(preset, Case::Exit);
     let nn = AgentOptions {
         iterations: opts.iterations,
         belief: BeliefMode::Pf,
@@ -66,11 +72,11 @@ pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String> {
         ),
         (AgentKind::IdmMobil, "idm-mobil", AgentOptions::default()),
     ];
-    let scenario = ScenarioKind::ExitSpecial.build()?;
+    let scenario = ScenarioKind::ExitSpecial.build_with(preset)?;
     let mut rows = Vec::new();
     for (kind, name, o) in &agents {
         let make = || {
-            kind.build_opts(o, Case::Exit)
+            kind.build_opts(o, preset, Case::Exit)
                 .unwrap_or_else(|_| kind.build())
         };
         let s = evaluate(&model, name, make, opts.episodes, 1, true)?;
@@ -90,7 +96,7 @@ pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String> {
     }
     let es = episode_seed(1, 0);
     let (scene, drivers) = initial_state(Case::Exit, model.params(), es);
-    let mut a = AgentKind::MctsNn.build_opts(&nn, Case::Exit)?;
+    let mut a = AgentKind::MctsNn.build_opts(&nn, preset, Case::Exit)?;
     let r = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)?;
     let title = format!(
         "exit case, mcts-nn (int8, particle filter), evaluation episode 0: {}",
@@ -107,7 +113,8 @@ pub fn run(opts: &DemoOptions, svg: &Path) -> Result<String> {
     .map_err(|e| format!("cannot write {}: {e}", svg.display()))?;
 
     let mut t = format!(
-        "exit case, first {} evaluation episodes (seed 1), n = {}; exit-special, seeds 0–{}\n\n",
+        "model {}: exit case, first {} evaluation episodes (seed 1), n = {}; exit-special, seeds 0–{}\n\n",
+        preset.name(),
         opts.episodes,
         opts.iterations,
         opts.scenario_runs.saturating_sub(1)

@@ -234,7 +234,7 @@ fn scenario_reports_every_run() {
     assert_eq!(v["scenario"], "exit-special");
     assert_eq!(v["runs"].as_array().unwrap().len(), 3);
     assert_eq!(v["runs"][2]["seed"], 12);
-    assert_eq!(v["model"], "paper-text");
+    assert_eq!(v["model"], "authors", "the default model");
     // --weights is mcts-nn's only, and a missing file fails before the first run.
     let bad = zerodrive(&[
         "scenario",
@@ -318,7 +318,11 @@ fn belief_modes_and_the_belief_command() {
 
 #[test]
 fn mcts_nn_runs_both_forward_passes_and_runtime_weights() {
-    let weights = format!("{}/../weights/exit.safetensors", env!("CARGO_MANIFEST_DIR"));
+    // The default model is `authors`, whose baked networks are `weights/authors/`.
+    let weights = format!(
+        "{}/../weights/authors/exit.safetensors",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let run = |extra: &[&str]| {
         let mut args = vec![
             "eval",

@@ -59,7 +59,11 @@ fn recorded_drive_replays_bit_exactly_in_process_and_via_the_ecu() {
         60,
         BeliefMode::Pf,
         Net::I8(Box::new(
-            zerodrive_core::network::baked::i8_network(Case::Exit).clone(),
+            zerodrive_core::network::baked::i8_network(
+                zerodrive_core::Preset::PaperText,
+                Case::Exit,
+            )
+            .clone(),
         )),
     );
     let ep = run_episode(&model, &mut agent, episode_seed(1, 0), true).unwrap();

@@ -14,7 +14,7 @@ use zerodrive_core::scene::Scene;
 use zerodrive_core::search::{
     Budget, Decision, Evaluator, NoClock, Node, Planner, SearchConfig, UniformEvaluator,
 };
-use zerodrive_core::{Case, GenerativeModel};
+use zerodrive_core::{Case, GenerativeModel, Preset};
 use zerodrive_sim::agents::{BoxedFilter, host_controller};
 use zerodrive_sim::sensor;
 use zerodrive_sim::worst_case::{TimingCase, constructed, recorded};
@@ -106,7 +106,7 @@ fn int8_controller_equals_the_old_c_abi_and_ecu_path() {
     for case in [Case::Exit, Case::Continuous] {
         let model = GenerativeModel::paper(case);
         let mut ev = NetworkI8 {
-            network: baked::i8_network(case),
+            network: baked::i8_network(Preset::PaperText, case),
             params: model.params(),
             case,
         };
@@ -119,7 +119,7 @@ fn f32_controller_equals_the_old_path() {
     for case in [Case::Exit, Case::Continuous] {
         let model = GenerativeModel::paper(case);
         let mut ev = NetworkF32 {
-            weights: baked::f32_weights(case),
+            weights: baked::f32_weights(Preset::PaperText, case),
             params: model.params(),
             case,
         };
@@ -151,7 +151,7 @@ fn decide_with_a_callers_evaluator_equals_the_configured_one() {
     let mut a = host_controller(Setup::deployed(case, SEED), N).unwrap();
     let mut b = host_controller(Setup::deployed(case, SEED), N).unwrap();
     let mut ev = NetworkI8 {
-        network: baked::i8_network(case),
+        network: baked::i8_network(Preset::PaperText, case),
         params: model.params(),
         case,
     };

@@ -30,7 +30,7 @@ fn rerun_on(
 ) {
     let want = committed(file);
     let model = GenerativeModel::preset(preset, case);
-    let make = || agent.build_opts(&opts, case).unwrap();
+    let make = || agent.build_opts(&opts, preset, case).unwrap();
     let got = evaluate(&model, agent.name(), make, episodes, want.seed, false).unwrap();
     assert_eq!(
         got.episode_mean_speeds.len(),
@@ -98,7 +98,7 @@ fn baselines_reproduce() {
 }
 
 /// The `authors` preset's results (M9): its exit baseline, and MCTS/NN with the `authors`
-/// network read from `weights/authors/` at run time.
+/// network read from `weights/authors/` at run time and baked into the core.
 #[test]
 fn authors_results_reproduce() {
     rerun_on(
@@ -121,5 +121,14 @@ fn authors_results_reproduce() {
             ..search(BeliefMode::Omniscient)
         },
         2,
+    );
+    // The baked `authors` network is that file: the default MCTS/NN on `--model authors`.
+    rerun_on(
+        Preset::Authors,
+        "authors/mcts-nn-exit-omniscient-i8-n2000.json",
+        Case::Exit,
+        AgentKind::MctsNn,
+        search(BeliefMode::Omniscient),
+        1,
     );
 }

@@ -1,33 +1,43 @@
 //! Weights: build-time constants equal run-time quantisation, files round-trip, bad files are
 //! refused with the tensor named, and int8 tracks f32 on recorded states.
 
-use zerodrive_core::Case;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::network::{ActivationRanges, NetworkWeights};
+use zerodrive_core::{Case, Preset};
 use zerodrive_sim::weights_io::{
     from_safetensors, int8_agreement, read, recorded_features, to_safetensors,
 };
 
 #[test]
 fn baked_int8_equals_runtime_quantisation_and_files_round_trip() {
-    for case in [Case::Continuous, Case::Exit] {
-        let (w, calib) = (baked::f32_weights(case), baked::calibration(case));
-        assert_eq!(
-            &QuantizedNetwork::from_f32(w, calib),
-            baked::i8_network(case)
-        );
-        let path = format!(
-            "{}/../weights/{}.safetensors",
-            env!("CARGO_MANIFEST_DIR"),
-            case.name()
-        );
-        let (rw, rc) = read(std::path::Path::new(&path)).unwrap();
-        assert_eq!(&rw, w);
-        assert_eq!(&rc, calib);
-        let bytes = to_safetensors(&rw, &rc).unwrap();
-        assert_eq!(from_safetensors(&bytes).unwrap(), (rw, rc));
+    for (preset, dir) in [(Preset::PaperText, ""), (Preset::Authors, "authors/")] {
+        for case in [Case::Continuous, Case::Exit] {
+            let (w, calib) = (
+                baked::f32_weights(preset, case),
+                baked::calibration(preset, case),
+            );
+            assert_eq!(
+                &QuantizedNetwork::from_f32(w, calib),
+                baked::i8_network(preset, case)
+            );
+            let path = format!(
+                "{}/../weights/{dir}{}.safetensors",
+                env!("CARGO_MANIFEST_DIR"),
+                case.name()
+            );
+            let (rw, rc) = read(std::path::Path::new(&path)).unwrap();
+            assert_eq!(&rw, w);
+            assert_eq!(&rc, calib);
+            let bytes = to_safetensors(&rw, &rc).unwrap();
+            assert_eq!(from_safetensors(&bytes).unwrap(), (rw, rc));
+        }
     }
+    // Each preset bakes its own networks.
+    assert_ne!(
+        baked::f32_weights(Preset::PaperText, Case::Exit),
+        baked::f32_weights(Preset::Authors, Case::Exit)
+    );
 }
 
 /// Rewrites one tensor of a valid file (name, shape, data) and returns the parser's complaint.
@@ -98,7 +108,10 @@ fn int8_agrees_with_f32_on_recorded_states() {
             8100,
         );
         assert!(states.len() >= 10_000, "{} states", states.len());
-        let (w, q) = (baked::f32_weights(case), baked::i8_network(case));
+        let (w, q) = (
+            baked::f32_weights(Preset::PaperText, case),
+            baked::i8_network(Preset::PaperText, case),
+        );
         let r = int8_agreement(w, q, &states, 20.0);
         eprintln!(
             "{case:?}: argmax agreement {:.4} (on the {} decisive states {:.4}), |ΔV| ≤ 0.25 on {:.4} of {}",

@@ -152,8 +152,9 @@ enum ZdStatus zd_planner_init_static(uint8_t case_, uint64_t seed, struct ZdPlan
 enum ZdStatus zd_planner_release_static(void);
 
 // Switches the planner to model preset `model` — 0 the paper's text (what `zd_planner_init`
-// sets up), 1 the authors' simulator (docs/MODEL.md §7) — for its case, keeping the network and
-// the search parameters; forgets the belief and reseeds with `seed`, like a re-initialisation.
+// sets up), 1 the authors' simulator (docs/MODEL.md §7) — for its case, keeping the evaluator
+// kind (a baked network becomes the one trained on `model`) and the search parameters; forgets
+// the belief and reseeds with `seed`, like a re-initialisation.
 // Any other `model` is `ZD_STATUS_INVALID_INPUT` and leaves the planner as it was.
 //
 // # Safety

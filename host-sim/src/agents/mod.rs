@@ -16,11 +16,11 @@ pub use search::{
     BeliefMode, BoxedFilter, HostCompactController, HostController, Net, NetEvaluator, NodeKind,
     RootRecord, SearchAgent, Unit, fallback_action, host_controller, host_controller_with,
 };
-use zerodrive_core::Case;
 use zerodrive_core::network::baked;
 use zerodrive_core::network::int8::QuantizedNetwork;
 use zerodrive_core::policy::LaneChangeRule;
 use zerodrive_core::search::{SearchConfig, UniformEvaluator};
+use zerodrive_core::{Case, Preset};
 
 use crate::weights_io;
 
@@ -104,15 +104,21 @@ impl AgentKind {
             belief,
             ..AgentOptions::default()
         };
-        match self.build_opts(&opts, Case::Continuous) {
+        match self.build_opts(&opts, Preset::PaperText, Case::Continuous) {
             Ok(a) => a,
             // Only a weights file can fail, and the defaults name none.
             Err(e) => panic!("{e}"),
         }
     }
 
-    /// A fresh agent with every option; `case` picks the baked weights of MCTS/NN.
-    pub fn build_opts(self, opts: &AgentOptions, case: Case) -> Result<Box<dyn Agent>> {
+    /// A fresh agent with every option; `preset` and `case` pick the baked weights of MCTS/NN
+    /// (the network trained on that preset's model for that case).
+    pub fn build_opts(
+        self,
+        opts: &AgentOptions,
+        preset: Preset,
+        case: Case,
+    ) -> Result<Box<dyn Agent>> {
         let (iterations, belief) = (opts.iterations, opts.belief);
         Ok(match self {
             AgentKind::Idm => Box::new(RuleBased::new(LaneChangeRule::Never)),
@@ -128,12 +134,15 @@ impl AgentKind {
             AgentKind::MctsNn => {
                 let (w, calib) = match &opts.weights {
                     Some(path) => weights_io::read(path)?,
-                    None => (baked::f32_weights(case).clone(), *baked::calibration(case)),
+                    None => (
+                        baked::f32_weights(preset, case).clone(),
+                        *baked::calibration(preset, case),
+                    ),
                 };
                 let net = match opts.net {
                     NetKind::F32 => Net::F32(Box::new(w)),
                     NetKind::I8 if opts.weights.is_none() => {
-                        Net::I8(Box::new(baked::i8_network(case).clone()))
+                        Net::I8(Box::new(baked::i8_network(preset, case).clone()))
                     }
                     NetKind::I8 => Net::I8(Box::new(QuantizedNetwork::from_f32(&w, &calib))),
                 };

@@ -313,7 +313,7 @@ fn main() -> ! {
     if let Some(last) = log::WORST.first().and_then(|w| w.steps.last()) {
         let model = GenerativeModel::preset(log::PRESET, log::CASE);
         if let Ok(scene) = observation(last, 0).and_then(|o| o.to_scene(model.params())) {
-            let net = baked::i8_network(log::CASE);
+            let net = baked::i8_network(log::PRESET, log::CASE);
             let features = Features::of(&scene, model.params(), log::CASE);
             const REPEATS: u64 = 50;
             let t0 = counter.now();

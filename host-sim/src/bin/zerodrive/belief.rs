@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = AgentKind::IdmMobil)]
     pub agent: AgentKind,
     /// Model preset.
-    #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+    #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
     /// Where to write the error plot (SVG).
     #[arg(long, default_value = "belief-error.svg")]

@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Model preset of the recorded drives and of the planner.
-    #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+    #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
 }
 

@@ -15,6 +15,9 @@ pub struct Args {
     /// Search iterations per decision.
     #[arg(long, default_value_t = DEFAULT_ITERATIONS, value_parser = parse_iterations)]
     pub iterations: u32,
+    /// Model preset of the simulation, the search and the baked network.
+    #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
+    pub model: ModelArg,
     /// Where to draw episode 0.
     #[arg(long, default_value = "demo-exit.svg")]
     pub out: PathBuf,
@@ -26,6 +29,7 @@ pub fn run(a: Args) -> Result<()> {
         episodes,
         scenario_runs,
         iterations,
+        model,
         out,
     } = a;
 
@@ -33,6 +37,7 @@ pub fn run(a: Args) -> Result<()> {
         episodes: episodes as usize,
         scenario_runs,
         iterations,
+        preset: model.into(),
     };
     print!("{}", zerodrive_sim::demo::run(&opts, &out)?);
     eprintln!("wrote {}", out.display());

@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub nodes: Option<NodeKind>,
     /// Model preset of the simulation and of the search's generative model.
-    #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+    #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
     /// Print one JSON object on stdout instead of a table.
     #[arg(long)]
@@ -85,10 +85,10 @@ pub fn run(a: Args) -> Result<()> {
         nodes: nodes.unwrap_or_default(),
     };
     // Fail on a bad weights file once, before the parallel run.
-    agent.build_opts(&opts, model.case())?;
+    agent.build_opts(&opts, preset.into(), model.case())?;
     let make = || {
         agent
-            .build_opts(&opts, model.case())
+            .build_opts(&opts, preset.into(), model.case())
             .unwrap_or_else(|_| agent.build())
     };
     let mut summary = evaluate(&model, agent.name(), make, episodes, seed, !json)?;

@@ -60,12 +60,17 @@ enum CaseArg {
 /// The model preset (MODEL.md §8).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
 enum ModelArg {
-    /// The model of the authors' code, which produced the paper's tables.
-    Authors,
-    /// The model as the paper's text describes it; the shipped networks were trained on it.
+    /// The model of the authors' code, which produced the paper's tables (the default).
     #[default]
+    Authors,
+    /// The model as the paper's text describes it (the project's model before M9).
     PaperText,
 }
+
+/// Every subcommand's `--model` default: `authors`, the code that produced the paper's tables
+/// (RESULTS.md, "M9"). Each preset has its own baked networks, so `mcts-nn` on either preset
+/// plans with the network trained on that model.
+const DEFAULT_MODEL: ModelArg = ModelArg::Authors;
 
 impl From<ModelArg> for Preset {
     fn from(m: ModelArg) -> Self {

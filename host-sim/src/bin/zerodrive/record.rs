@@ -28,7 +28,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = NodeKind::Exact)]
     pub nodes: NodeKind,
     /// Model preset of the drive and of the planner (recorded in the log's header).
-    #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+    #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
     /// Output file.
     #[arg(long)]

@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub net: Option<NetKind>,
     /// Model preset.
-    #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+    #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
     /// Output SVG file.
     #[arg(long)]
@@ -53,7 +53,7 @@ pub fn run(a: Args) -> Result<()> {
     let es = episode_seed(seed, episode);
     let (scene, drivers) = initial_state(case, model.params(), es);
     let opts = search_options(agent, iterations, belief, net)?;
-    let mut a = agent.build_opts(&opts, case)?;
+    let mut a = agent.build_opts(&opts, model.params().preset, case)?;
     let result = run_from(&model, a.as_mut(), scene.clone(), &drivers, es, true)?;
     let title = format!(
         "{} case, {}, seed {seed}, episode {episode}: mean speed {:.2} m/s{}",

@@ -32,7 +32,7 @@ pub struct Args {
     #[arg(long)]
     pub weights: Option<PathBuf>,
     /// Model preset.
-    #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+    #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
     /// Also draw the first run as SVG.
     #[arg(long)]
@@ -68,7 +68,11 @@ pub fn run(a: Args) -> Result<()> {
         ..search_options(agent, iterations, belief, net)?
     };
     // Fail on a bad weights file before the first run.
-    agent.build_opts(&opts, name.build_with(model.into())?.model.case())?;
+    agent.build_opts(
+        &opts,
+        model.into(),
+        name.build_with(model.into())?.model.case(),
+    )?;
     run_scenario(name, model.into(), agent, seed..end, &opts, out, json)
 }
 
@@ -90,7 +94,7 @@ fn run_scenario(
     let bar = zerodrive_sim::eval::progress_bar(seeds.end - seeds.start, "runs", true);
     bar.set_message(format!("{} ", name.name()));
     for seed in seeds.clone() {
-        let mut a = agent.build_opts(opts, sc.model.case())?;
+        let mut a = agent.build_opts(opts, preset, sc.model.case())?;
         let o = sc.run(a.as_mut(), seed)?;
         let r = &o.result;
         solved += o.solved as usize;

@@ -52,7 +52,7 @@ pub struct Args {
     #[arg(long, default_value_t = 5_000)]
     pub checkpoint_every: u64,
     /// Model preset of self-play and the evaluations.
-    #[arg(long, value_enum, default_value_t = ModelArg::PaperText)]
+    #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
 }
 
