@@ -107,18 +107,29 @@ impl<const OUT: usize, const IN: usize, const PAIRS: usize> QDense<OUT, IN, PAIR
         acc
     }
 
+    /// The accumulators of a raw int8 input ([`Self::accumulate`] after pairing it).
+    #[inline]
+    fn accumulate_input(&self, x: &[i8; IN]) -> [i32; OUT] {
+        self.accumulate(&pair_input::<IN, PAIRS>(x))
+    }
+
+    /// Channel `c`'s accumulator to int8 with the output's zero point `z`, clamped below at
+    /// `lo` (`z` for a ReLU, −128 otherwise). Non-decreasing in `acc` for a non-negative
+    /// multiplier and non-increasing for a negative one (every step is: the product, the
+    /// rounding shift, the clamps), which is what lets [`QuantizedNetwork::forward`] max-pool
+    /// before requantising.
+    #[inline]
+    fn requantize(&self, c: usize, acc: i32, z: i32, lo: i32) -> i8 {
+        let v = requantize_shifted(acc, self.multiplier[c], self.shift[c], self.half[c]);
+        (v + z).clamp(lo, 127) as i8
+    }
+
     /// int8 → int8 with the output's zero point; `relu` clamps at real 0 (the zero point).
     pub fn apply(&self, x: &[i8; IN], out: ActivationQuant, relu: bool) -> [i8; OUT] {
         let z = out.zero_point;
         let lo = if relu { z } else { -128 };
-        let x = pair_input::<IN, PAIRS>(x);
-        let acc = self.accumulate(&x);
-        let mut y = [0i8; OUT];
-        for (c, y) in y.iter_mut().enumerate() {
-            let v = requantize_shifted(acc[c], self.multiplier[c], self.shift[c], self.half[c]);
-            *y = (v + z).clamp(lo, 127) as i8;
-        }
-        y
+        let acc = self.accumulate_input(x);
+        core::array::from_fn(|c| self.requantize(c, acc[c], z, lo))
     }
 
     /// int8 → f32 (a head): `acc·s_in·s_w[c]`.
@@ -220,19 +231,32 @@ impl QuantizedNetwork {
     /// The int8 forward pass.
     pub fn forward(&self, f: &Features) -> NetworkOutput {
         let a = &self.activations;
-        let mut pooled = [i8::MIN; SLOT_WIDTH];
+        // Max-pooling over the slots commutes with slot2's requantisation, which is monotone
+        // in the accumulator (QDense::requantize): the pooled int8 of a channel is the
+        // requantised largest accumulator (the smallest, for a negative multiplier) — 32
+        // requantisations instead of 32 per slot, with the same bits.
+        let (mut most, mut least) = ([i32::MIN; SLOT_WIDTH], [i32::MAX; SLOT_WIDTH]);
         let filled = f.filled.min(SLOTS);
         let padding = (filled < SLOTS).then_some(&EMPTY_SLOT);
         for slot in f.slots[..filled].iter().chain(padding) {
             let x = slot.map(|v| quantize_activation(v, a[0]));
             let h1 = self.slot1.apply(&x, a[1], true);
-            let h2 = self.slot2.apply(&h1, a[2], true);
-            for (p, h) in pooled.iter_mut().zip(h2) {
-                *p = (*p).max(h);
+            let acc = self.slot2.accumulate_input(&h1);
+            for ((m, l), &v) in most.iter_mut().zip(&mut least).zip(&acc) {
+                *m = (*m).max(v);
+                *l = (*l).min(v);
             }
         }
         let mut x = [0i8; DENSE1_IN];
-        x[..SLOT_WIDTH].copy_from_slice(&pooled);
+        let z2 = a[2].zero_point;
+        for (c, q) in x[..SLOT_WIDTH].iter_mut().enumerate() {
+            let extreme = if self.slot2.multiplier[c] >= 0 {
+                most[c]
+            } else {
+                least[c]
+            };
+            *q = self.slot2.requantize(c, extreme, z2, z2);
+        }
         for (q, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {
             *q = quantize_activation(e, a[2]);
         }

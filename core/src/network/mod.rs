@@ -376,4 +376,62 @@ mod tests {
             "argmax agree {agree}/500, |ΔV| ≤ 0.25 {close}/500"
         );
     }
+
+    /// The forward pass as the paper draws it — every slot requantised, then max-pooled —
+    /// which `QuantizedNetwork::forward` shortcuts by pooling the accumulators.
+    fn pool_after_requantising(q: &QuantizedNetwork, f: &Features) -> NetworkOutput {
+        use super::quantize::quantize_activation;
+        let a = &q.activations;
+        let mut pooled = [i8::MIN; SLOT_WIDTH];
+        let padding = (f.filled < SLOTS).then_some(&EMPTY_SLOT);
+        for slot in f.slots[..f.filled].iter().chain(padding) {
+            let x = slot.map(|v| quantize_activation(v, a[0]));
+            let h2 = q.slot2.apply(&q.slot1.apply(&x, a[1], true), a[2], true);
+            for (p, h) in pooled.iter_mut().zip(h2) {
+                *p = (*p).max(h);
+            }
+        }
+        let mut x = [0i8; DENSE1_IN];
+        x[..SLOT_WIDTH].copy_from_slice(&pooled);
+        for (x, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {
+            *x = quantize_activation(e, a[2]);
+        }
+        let d2 = q.dense2.apply(&q.dense1.apply(&x, a[3], true), a[4], true);
+        let (p1, v1) = (
+            q.policy1.apply(&d2, a[5], true),
+            q.value1.apply(&d2, a[6], true),
+        );
+        NetworkOutput {
+            logits: q.policy2.apply_dequantised(&p1, a[5]),
+            value_logit: q.value2.apply_dequantised(&v1, a[6])[0],
+        }
+    }
+
+    #[test]
+    fn pooling_the_accumulators_gives_the_same_bits() {
+        let w = NetworkWeights::initialised(7);
+        let mut rng = Rng::from_seed(9);
+        let mut ranges = ActivationRanges::EMPTY;
+        for k in 0..200 {
+            w.forward_recording(&random_features(&mut rng, k % 21), Some(&mut ranges));
+        }
+        let mut q = QuantizedNetwork::from_f32(&w, &ranges);
+        for k in 0..400 {
+            if k == 200 {
+                // Negative multipliers never come out of quantisation; pooling must stay exact
+                // for them too (the smallest accumulator is the largest output then).
+                for m in q.slot2.multiplier.iter_mut().step_by(3) {
+                    *m = -*m;
+                }
+            }
+            let f = random_features(&mut rng, k % 21);
+            let (a, b) = (q.forward(&f), pool_after_requantising(&q, &f));
+            assert_eq!(a.value_logit.to_bits(), b.value_logit.to_bits(), "{k}");
+            assert_eq!(
+                a.logits.map(f32::to_bits),
+                b.logits.map(f32::to_bits),
+                "{k}"
+            );
+        }
+    }
 }
