@@ -3,7 +3,9 @@
 # and the evaluation results in results/. The run folders of the shipped networks are not
 # committed (their checkpoints are large), so the exit run's value map draws the shipped
 # weights/exit.safetensors, which `zerodrive export` copied from the snapshot named in
-# results/training/exit/selection.json (same f32 weights).
+# results/training/exit/selection.json (same f32 weights). The `authors` preset's figures
+# (results/training/authors-*, whose chosen snapshots are committed, and results/authors/) go
+# to <out>/authors/.
 #   scripts/figures.sh [out]   # default docs/figures
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,3 +18,5 @@ cp results/training/exit/* "$tmp/exit/"
 chosen=$(sed -n 's/^ *"chosen": *\([0-9]*\).*/\1/p' results/training/exit/selection.json | head -1)
 cp weights/exit.safetensors "$tmp/exit/network-$chosen.safetensors"
 target/release/zerodrive figures --run results/training/continuous --run "$tmp/exit" --out "$out"
+target/release/zerodrive figures --run results/training/authors-continuous \
+  --run results/training/authors-exit --results results/authors --out "$out/authors"

@@ -18,7 +18,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use zerodrive_core::network::{Features, NetworkWeights};
 use zerodrive_core::scene::{AccState, Scene, VehicleState};
-use zerodrive_core::{Action, Case, GenerativeModel};
+use zerodrive_core::{Action, Case, GenerativeModel, Preset};
 
 use crate::eval::Summary;
 
@@ -322,12 +322,13 @@ fn action_glyph(a: Action) -> (ShapeStyle, f64, f64) {
 fn value_map<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     w: &NetworkWeights,
+    preset: Preset,
     title: &str,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    let model = GenerativeModel::paper(Case::Exit);
+    let model = GenerativeModel::preset(preset, Case::Exit);
     let p = model.params();
     root.fill(&WHITE).map_err(err)?;
     let (width, height) = root.dim_in_pixel();
@@ -459,7 +460,22 @@ where
     Ok(root.present().map_err(err)?)
 }
 
-/// Draws every figure it has inputs for into `out`; returns the files written.
+/// "Exit case" or "Continuous case", with the model preset named unless it is `paper-text`
+/// (the figures of the two presets live in different folders but should not be mistaken).
+fn case_title(case: Case, preset: Preset) -> String {
+    let name = match case {
+        Case::Continuous => "Continuous",
+        Case::Exit => "Exit",
+    };
+    match preset {
+        Preset::PaperText => format!("{name} case"),
+        p => format!("{name} case ({} model)", p.name()),
+    }
+}
+
+/// Draws every figure it has inputs for into `out`; returns the files written. The runs name
+/// their model preset (the value map is drawn on it); the iteration charts take the preset of
+/// the first run, as `results` holds one preset's evaluations.
 pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let png = register_font();
@@ -467,6 +483,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
         eprintln!("no DejaVuSans.ttf found: writing SVG only");
     }
     let mut written = Vec::new();
+    let mut sweep_preset = None;
     let baseline = |case: &str, agent: &str| {
         read_summary(&results.join(format!("baselines/{case}-{agent}.json")))
     };
@@ -475,6 +492,15 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
     for run in runs {
         let summary = crate::training::RunSummary::read(run)?;
         let case = summary.options.case()?;
+        let preset = Preset::from_name(&summary.options.model).ok_or_else(|| {
+            format!(
+                "{}: unknown model {:?} (authors or paper-text)",
+                run.display(),
+                summary.options.model
+            )
+        })?;
+        sweep_preset.get_or_insert(preset);
+        let title = |what: &str| format!("{}: {what}", case_title(case, preset));
         let rows = read_evaluations(&run.join("evaluations.csv"))?;
         let idm_mobil = baseline(case.name(), "idm-mobil");
         match case {
@@ -490,7 +516,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     }
                 }
                 let chart = Chart {
-                    title: "Continuous case: reward per step during training".into(),
+                    title: title("reward per step during training"),
                     x_label: "training samples".into(),
                     y_label: "mean reward per step".into(),
                     series: series_by_belief(&rows, |r| Some(r.reward)),
@@ -504,7 +530,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                 if let Some(base) = &idm_mobil {
                     let v = base.mean_speed;
                     let chart = Chart {
-                        title: "Continuous case: mean speed / IDM/MOBIL's during training".into(),
+                        title: title("mean speed / IDM/MOBIL's during training"),
                         x_label: "training samples".into(),
                         y_label: "mean speed / IDM/MOBIL's".into(),
                         series: series_by_belief(&rows, |r| Some((r.speed.0 / v, r.speed.1 / v))),
@@ -533,7 +559,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     }
                 }
                 let chart = Chart {
-                    title: "Exit case: success rate during training".into(),
+                    title: title("success rate during training"),
                     x_label: "training samples".into(),
                     y_label: "exit reached in lane 0 (fraction)".into(),
                     series: series_by_belief(&rows, |r| {
@@ -552,7 +578,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     .and_then(|s| s.mean_exit_time_s.flatten())
                 {
                     let chart = Chart {
-                        title: "Exit case: time to the exit / IDM/MOBIL's during training".into(),
+                        title: title("time to the exit / IDM/MOBIL's during training"),
                         x_label: "training samples".into(),
                         y_label: "mean time to the exit / IDM/MOBIL's".into(),
                         series: series_by_belief(&rows, |r| r.exit_time.map(|x| (x / t, 0.0))),
@@ -575,11 +601,12 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     None => (run.join("network.safetensors"), summary.samples),
                 };
                 let (w, _) = crate::weights_io::read(&weights)?;
-                let title = format!("Exit case: learned V on an empty road ({samples} samples)");
+                let title = title(&format!("learned V on an empty road ({samples} samples)"));
                 let svg = out.join("exit-value-map.svg");
                 value_map(
                     SVGBackend::new(&svg, (1200, 420)).into_drawing_area(),
                     &w,
+                    preset,
                     &title,
                 )?;
                 written.push(svg);
@@ -588,6 +615,7 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     value_map(
                         BitMapBackend::new(&p, (1200, 420)).into_drawing_area(),
                         &w,
+                        preset,
                         &title,
                     )?;
                     written.push(p);
@@ -643,11 +671,8 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
         };
         let chart = Chart {
             title: format!(
-                "{} case: performance against search iterations n",
-                match case {
-                    Case::Continuous => "Continuous",
-                    Case::Exit => "Exit",
-                }
+                "{}: performance against search iterations n",
+                case_title(case, sweep_preset.unwrap_or_default())
             ),
             x_label: "MCTS iterations n".into(),
             y_label: y_label.into(),
