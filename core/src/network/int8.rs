@@ -231,31 +231,40 @@ impl QuantizedNetwork {
     /// The int8 forward pass.
     pub fn forward(&self, f: &Features) -> NetworkOutput {
         let a = &self.activations;
-        // Max-pooling over the slots commutes with slot2's requantisation, which is monotone
-        // in the accumulator (QDense::requantize): the pooled int8 of a channel is the
-        // requantised largest accumulator (the smallest, for a negative multiplier) — 32
-        // requantisations instead of 32 per slot, with the same bits.
-        let (mut most, mut least) = ([i32::MIN; SLOT_WIDTH], [i32::MAX; SLOT_WIDTH]);
         let filled = f.filled.min(SLOTS);
         let padding = (filled < SLOTS).then_some(&EMPTY_SLOT);
-        for slot in f.slots[..filled].iter().chain(padding) {
-            let x = slot.map(|v| quantize_activation(v, a[0]));
-            let h1 = self.slot1.apply(&x, a[1], true);
-            let acc = self.slot2.accumulate_input(&h1);
-            for ((m, l), &v) in most.iter_mut().zip(&mut least).zip(&acc) {
-                *m = (*m).max(v);
-                *l = (*l).min(v);
+        let slots = f.slots[..filled].iter().chain(padding);
+        let slot_input = |slot: &[f32; SLOT_FEATURES]| {
+            self.slot1
+                .apply(&slot.map(|v| quantize_activation(v, a[0])), a[1], true)
+        };
+        let mut x = [i8::MIN; DENSE1_IN];
+        let pooled = &mut x[..SLOT_WIDTH];
+        if self.slot2.multiplier.iter().all(|&m| m >= 0) {
+            // Max-pooling over the slots commutes with slot2's requantisation, which is
+            // non-decreasing in the accumulator for a non-negative multiplier
+            // (QDense::requantize): the pooled int8 of a channel is its requantised largest
+            // accumulator — 32 requantisations instead of 32 per slot, with the same bits.
+            // Quantisation never makes a negative multiplier; a hand-made network with one
+            // takes the plain path below.
+            let mut most = [i32::MIN; SLOT_WIDTH];
+            for slot in slots {
+                let acc = self.slot2.accumulate_input(&slot_input(slot));
+                for (m, &v) in most.iter_mut().zip(&acc) {
+                    *m = (*m).max(v);
+                }
             }
-        }
-        let mut x = [0i8; DENSE1_IN];
-        let z2 = a[2].zero_point;
-        for (c, q) in x[..SLOT_WIDTH].iter_mut().enumerate() {
-            let extreme = if self.slot2.multiplier[c] >= 0 {
-                most[c]
-            } else {
-                least[c]
-            };
-            *q = self.slot2.requantize(c, extreme, z2, z2);
+            let z2 = a[2].zero_point;
+            for (c, q) in pooled.iter_mut().enumerate() {
+                *q = self.slot2.requantize(c, most[c], z2, z2);
+            }
+        } else {
+            for slot in slots {
+                let h2 = self.slot2.apply(&slot_input(slot), a[2], true);
+                for (p, h) in pooled.iter_mut().zip(h2) {
+                    *p = (*p).max(h);
+                }
+            }
         }
         for (q, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {
             *q = quantize_activation(e, a[2]);
