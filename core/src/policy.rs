@@ -1,12 +1,16 @@
 //! Rule-based ego policies: the ACC (IDM) plus a lane-change rule, all through [`crate::mobil`].
 //!
 //! Shared by the host's three baseline agents and by standard MCTS, whose rollouts drive the ego
-//! as IDM/MOBIL with the normal driver (MODEL.md §6). Each keeps the ACC setpoint (never a2/a3, as in
+//! as IDM/MOBIL (MODEL.md §6). Each keeps the ACC setpoint (never a2/a3, as in
 //! the paper's action table where IDM/MOBIL shows only keep and lane changes), finishes any lane
 //! change it is in, and starts one only if the pruning allows it:
 //! - [`LaneChangeRule::Never`] (`idm`): never.
 //! - [`LaneChangeRule::Mobil`] (`idm-mobil`): when MOBIL with the ego's normal-driver parameters
 //!   wants it.
+//! - [`LaneChangeRule::RolloutMobil`] (standard MCTS's continuous rollouts): [`LaneChangeRule::Mobil`];
+//!   on the `authors` preset their rollout ego's MOBIL ([`AUTHORS_ROLLOUT_DRIVER`]: politeness
+//!   0.5) with their kinematic check of a non-semantic lane change, as their `rollout_behavior`
+//!   on a non-semantic action space does.
 //! - [`LaneChangeRule::ExitRight`] (`exit-idm`): to the right whenever MOBIL's safety criterion
 //!   holds; on the `authors` preset whenever their kinematic check of a heuristic's lane change
 //!   holds ([`crate::action::authors_heuristic_lane_change_is_safe`]), as their
@@ -17,7 +21,7 @@
 
 use crate::action::{Action, ActionMask, authors_heuristic_lane_change_is_safe};
 use crate::mobil;
-use crate::params::Params;
+use crate::params::{DriverParams, Params};
 use crate::scene::{Drivers, Scene};
 
 /// When a rule-based ego starts a lane change.
@@ -27,9 +31,21 @@ pub enum LaneChangeRule {
     Never,
     /// MOBIL with the normal driver's politeness, threshold and safe braking (IDM/MOBIL).
     Mobil,
+    /// Standard MCTS's rollout ego in the continuous case: [`Self::Mobil`], but on `authors`
+    /// the authors' rollout ego ([`AUTHORS_ROLLOUT_DRIVER`], their kinematic check).
+    RolloutMobil,
     /// Moves right whenever MOBIL's safety criterion allows (modified IDM/MOBIL for the exit).
     ExitRight,
 }
+
+/// The MOBIL parameters of the authors' IDM/MOBIL ego — the rollout policy of their standard
+/// MCTS and their IDM/MOBIL reference (`scratch_cj/simulation_setup.jl`, `rollout_behavior =
+/// IDMMOBILBehavior(IDMParam(1.4, 2.0, 1.5, v_des, 2.0, 4.0), MOBILParam(0.5, 2.0, 0.1))`):
+/// the normal driver's, but politeness 0.5 (the paper's table has 0.05 for a normal driver).
+pub const AUTHORS_ROLLOUT_DRIVER: DriverParams = DriverParams {
+    politeness: 0.5,
+    ..DriverParams::NORMAL
+};
 
 fn lane_action(dir: i8) -> Action {
     if dir > 0 { Action::Left } else { Action::Right }
@@ -50,7 +66,24 @@ pub fn rule_based_action(
     }
     let wanted = match rule {
         LaneChangeRule::Never => None,
-        LaneChangeRule::Mobil => mobil::decide(scene, drivers, params, 0),
+        // The authors' ego acts on a non-semantic action space: MOBIL with their parameters,
+        // the change checked as a heuristic's (`no_crash_model.jl`, `is_safe`, semantic 0).
+        LaneChangeRule::RolloutMobil if params.authors() => {
+            let sides = mobil::both_sides(scene, drivers, params, 0);
+            mobil::decide_with(&sides, &AUTHORS_ROLLOUT_DRIVER).filter(|&dir| {
+                let lane = ego.half_lane / 2;
+                let target = if dir < 0 {
+                    lane.checked_sub(1)
+                } else {
+                    Some(lane + 1)
+                };
+                let acc = mobil::idm_towards(scene, drivers, params, 0, scene.leader(0, params));
+                target.is_some_and(|t| authors_heuristic_lane_change_is_safe(scene, params, t, acc))
+            })
+        }
+        LaneChangeRule::Mobil | LaneChangeRule::RolloutMobil => {
+            mobil::decide(scene, drivers, params, 0)
+        }
         // The authors' exit heuristic checks its (non-semantic) lane change kinematically, with
         // the ego's own IDM acceleration, not with MOBIL's safety criterion.
         LaneChangeRule::ExitRight if params.authors() => {
@@ -66,5 +99,44 @@ pub fn rule_based_action(
     match wanted.map(lane_action) {
         Some(a) if legal.contains(a) => a,
         _ => Action::Keep,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::action::legal_actions;
+    use crate::model::Case;
+    use crate::params::Preset;
+    use crate::scene::{AccState, VehicleState};
+
+    /// The rollout ego's action with the ego in lane 0 behind a slow car, lane 1 free but for a
+    /// car `behind` m behind at `v_behind`.
+    fn rollout_action(preset: Preset, behind: f32, v_behind: f32) -> Action {
+        let p = Params::preset(preset, Case::Continuous);
+        let ego = VehicleState::in_lane(0.0, 25.0, 0);
+        let others = [
+            VehicleState::in_lane(60.0, 20.0, 0),
+            VehicleState::in_lane(behind, v_behind, 1),
+        ];
+        let scene = Scene::new(ego, AccState::NORMAL, &others).unwrap();
+        let drivers = Drivers::new(&[DriverParams::NORMAL; 2]).unwrap();
+        let legal = legal_actions(&scene, &drivers, &p);
+        let mobil = rule_based_action(LaneChangeRule::Mobil, &scene, &drivers, &p, legal);
+        let rollout = rule_based_action(LaneChangeRule::RolloutMobil, &scene, &drivers, &p, legal);
+        // The baseline's MOBIL is the same on both presets.
+        assert_eq!(mobil, Action::Left);
+        rollout
+    }
+
+    /// On `authors` the rollout ego checks its change as the authors' non-semantic one: a car
+    /// 20 m behind at 22 m/s in the target lane, which MOBIL's safety criterion accepts, refuses
+    /// it (it could not accelerate at 3 m/s² and still stop behind the ego); 30 m behind it
+    /// does not.
+    #[test]
+    fn authors_rollout_ego_checks_the_change_kinematically() {
+        assert_eq!(rollout_action(Preset::PaperText, -20.0, 22.0), Action::Left);
+        assert_eq!(rollout_action(Preset::Authors, -20.0, 22.0), Action::Keep);
+        assert_eq!(rollout_action(Preset::Authors, -30.0, 22.0), Action::Left);
     }
 }

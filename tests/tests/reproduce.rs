@@ -122,6 +122,15 @@ fn authors_results_reproduce() {
         },
         2,
     );
+    // Standard MCTS with the authors' rollout ego (`LaneChangeRule::RolloutMobil`).
+    rerun_on(
+        Preset::Authors,
+        "authors/mcts-continuous-omniscient-n2000.json",
+        Case::Continuous,
+        AgentKind::Mcts,
+        search(BeliefMode::Omniscient),
+        1,
+    );
     // The baked `authors` network is that file: the default MCTS/NN on `--model authors`.
     rerun_on(
         Preset::Authors,

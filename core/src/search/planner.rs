@@ -51,12 +51,13 @@ impl Problem for HighwayProblem<'_> {
         (t.reward, t.terminal)
     }
 
-    /// The authors' rollout ego (`simulation_setup.jl`): lane changes by MOBIL with the normal
-    /// driver in the continuous case, towards the exit lane whenever safe in the exit case
+    /// The authors' rollout ego (`simulation_setup.jl`): lane changes by MOBIL in the continuous
+    /// case ([`LaneChangeRule::RolloutMobil`]: the normal driver's, or their `rollout_behavior`'s
+    /// on `authors`), towards the exit lane whenever safe in the exit case
     /// (`IDMLaneSeekingSolver`) (MODEL.md §6).
     fn rollout_action(&self, state: &Scene, legal: ActionMask) -> Action {
         let rule = match self.model.case() {
-            crate::model::Case::Continuous => LaneChangeRule::Mobil,
+            crate::model::Case::Continuous => LaneChangeRule::RolloutMobil,
             crate::model::Case::Exit => LaneChangeRule::ExitRight,
         };
         rule_based_action(rule, state, self.drivers, self.model.params(), legal)
