@@ -79,6 +79,18 @@ fn standard_mcts_continuous_omniscient_reproduces() {
     );
 }
 
+/// Standard MCTS's exit case, rerun with the M9 baseline in session 8.
+#[test]
+fn standard_mcts_exit_omniscient_reproduces() {
+    rerun(
+        "mcts-exit-omniscient-n2000.json",
+        Case::Exit,
+        AgentKind::Mcts,
+        search(BeliefMode::Omniscient),
+        1,
+    );
+}
+
 #[test]
 fn baselines_reproduce() {
     for (file, case, agent) in [
