@@ -718,15 +718,11 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u6
         calibration,
         source_commit: summary.source_commit.clone(),
         command: format!(
-            "zerodrive train --case {}{} --out {} --samples {} --seed {} --iterations {} \
+            "zerodrive train --case {} --model {} --out {} --samples {} --seed {} --iterations {} \
              --eval-every {} --eval-episodes {} --eval-beliefs {}{}",
             o.case,
-            // The model preset, where it is not the default.
-            if o.model == paper_text() {
-                String::new()
-            } else {
-                format!(" --model {}", o.model)
-            },
+            // Always named: the default changed once (to `authors`, session 8).
+            o.model,
             run_dir.display(),
             o.samples,
             o.seed,
