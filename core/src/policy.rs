@@ -47,6 +47,19 @@ pub const AUTHORS_ROLLOUT_DRIVER: DriverParams = DriverParams {
     ..DriverParams::NORMAL
 };
 
+/// The authors' kinematic check of a non-semantic ego lane change towards `dir` (−1 right,
+/// +1 left; false off the road), with the ego's own IDM acceleration behind its leader.
+fn authors_heuristic_allows(scene: &Scene, drivers: &Drivers, params: &Params, dir: i8) -> bool {
+    let lane = scene.ego.half_lane / 2;
+    let target = if dir < 0 {
+        lane.checked_sub(1)
+    } else {
+        Some(lane + 1)
+    };
+    let acc = mobil::idm_towards(scene, drivers, params, 0, scene.leader(0, params));
+    target.is_some_and(|t| authors_heuristic_lane_change_is_safe(scene, params, t, acc))
+}
+
 fn lane_action(dir: i8) -> Action {
     if dir > 0 { Action::Left } else { Action::Right }
 }
@@ -70,16 +83,8 @@ pub fn rule_based_action(
         // the change checked as a heuristic's (`no_crash_model.jl`, `is_safe`, semantic 0).
         LaneChangeRule::RolloutMobil if params.authors() => {
             let sides = mobil::both_sides(scene, drivers, params, 0);
-            mobil::decide_with(&sides, &AUTHORS_ROLLOUT_DRIVER).filter(|&dir| {
-                let lane = ego.half_lane / 2;
-                let target = if dir < 0 {
-                    lane.checked_sub(1)
-                } else {
-                    Some(lane + 1)
-                };
-                let acc = mobil::idm_towards(scene, drivers, params, 0, scene.leader(0, params));
-                target.is_some_and(|t| authors_heuristic_lane_change_is_safe(scene, params, t, acc))
-            })
+            mobil::decide_with(&sides, &AUTHORS_ROLLOUT_DRIVER)
+                .filter(|&dir| authors_heuristic_allows(scene, drivers, params, dir))
         }
         LaneChangeRule::Mobil | LaneChangeRule::RolloutMobil => {
             mobil::decide(scene, drivers, params, 0)
@@ -87,10 +92,7 @@ pub fn rule_based_action(
         // The authors' exit heuristic checks its (non-semantic) lane change kinematically, with
         // the ego's own IDM acceleration, not with MOBIL's safety criterion.
         LaneChangeRule::ExitRight if params.authors() => {
-            let lane = ego.half_lane / 2;
-            let acc = mobil::idm_towards(scene, drivers, params, 0, scene.leader(0, params));
-            (lane > 0 && authors_heuristic_lane_change_is_safe(scene, params, lane - 1, acc))
-                .then_some(-1)
+            Some(-1).filter(|&dir| authors_heuristic_allows(scene, drivers, params, dir))
         }
         LaneChangeRule::ExitRight => mobil::evaluate(scene, drivers, params, 0, -1)
             .filter(|e| e.safe)
