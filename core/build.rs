@@ -115,30 +115,34 @@ fn emit_case(
             &mut sc,
         )
         .unwrap_or_else(|e| panic!("zerodrive-core: layer {name}: {e}"));
-        // As QDense::from_dense: the input zero point folded into the bias, the shifts
-        // precomputed.
+        // As QDense::from_dense: the weights in blocks of LANES output channels, column-major,
+        // two channels of one input per `int8::pair` (a const fn, so the static stays a
+        // constant); the shifts precomputed.
         let z_in = acts[a_in].zero_point;
-        let folded: Vec<i32> = (0..*o)
-            .map(|c| quantize::fold_zero_point(bq[c], &wq[c * inp..(c + 1) * inp], z_in))
-            .collect();
-        // Rows in pairs, as `int8::pair` (a const fn, so the static stays a constant).
-        let pairs: Vec<String> = wq
-            .chunks(*inp)
-            .map(|row| {
-                let ps: Vec<String> = row
-                    .chunks(2)
-                    .map(|p| format!("pair({},{})", p[0], p.get(1).copied().unwrap_or(0)))
+        let at = |c: usize, i: usize| if c < *o { wq[c * inp + i] } else { 0 };
+        let blocks: Vec<String> = (0..o.div_ceil(quantize::LANES))
+            .map(|b| {
+                let columns: Vec<String> = (0..*inp)
+                    .map(|i| {
+                        let ps: Vec<String> = (0..quantize::LANES / 2)
+                            .map(|j| {
+                                let c = quantize::LANES * b + 2 * j;
+                                format!("pair({},{})", at(c, i), at(c + 1, i))
+                            })
+                            .collect();
+                        format!("[{}]", ps.join(","))
+                    })
                     .collect();
-                format!("[{}]", ps.join(","))
+                format!("[{}]", columns.join(","))
             })
             .collect();
         let (shift, half): (Vec<u32>, Vec<i64>) =
             r.iter().map(|&r| quantize::requant_shift(r)).unzip();
         let _ = writeln!(
             out,
-            "    {name}: QDense {{ weight: [{}], bias: {}, multiplier: {}, shift: {}, half: {}, weight_scale: {} }},",
-            pairs.join(","),
-            ints(&folded),
+            "    {name}: QDense {{ weight: [{}], bias: {}, input_zero: {z_in}, multiplier: {}, shift: {}, half: {}, weight_scale: {} }},",
+            blocks.join(","),
+            ints(&bq),
             ints(&m),
             ints(&shift),
             ints(&half),

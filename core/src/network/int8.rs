@@ -3,15 +3,20 @@
 //!
 //! Layout for speed, not for different numbers (the integers are exactly those of the plain
 //! formula `round(M·(bias + Σ w·(x − z_in)))`, rounded half away from zero):
-//! - the int8 weight values (−127…127) are stored in pairs of 16-bit values ([`Pair`]), and each
-//!   layer pairs its input the same way once: on Arm a pair is one word, so the Cortex-M4 does two
-//!   16-bit multiply-accumulates (`smlabb` + `smlatt`) per two loads; elsewhere it is `[i16; 2]`,
-//!   a plain i16 dot product that x86-64 vectorises (`pmaddwd`);
-//! - each layer's input zero point is folded into its bias once, when the layer is quantised
-//!   (`bias − (z_in + 128)·Σ w`, see [`INPUT_OFFSET`]), so a layer reads its int8 input with a
-//!   constant offset instead of subtracting a zero point; biases are bounded
-//!   ([`super::quantize::BIAS_LIMIT`]) so that the accumulator cannot overflow and needs no
-//!   saturation;
+//! - **inputs at the zero point are skipped.** A layer multiplies `x − z_in`, which is 0 for
+//!   every input that is real 0 — after a ReLU most of them (measured on recorded exit scenes:
+//!   about three quarters of slot1's outputs) — so the accumulators are built input by input
+//!   (column-major), and an input at zero costs one test instead of a multiply-accumulate per
+//!   output channel. The integer sums are exact, so neither the order nor the skipping changes
+//!   a bit;
+//! - the output channels are taken eight at a time ([`LANES`]), so that a block's accumulators
+//!   stay in registers while the inputs stream past, and the int8 weight values (−127…127) of
+//!   two neighbouring channels for one input are one [`Pair`]: on Arm one word, whose 16-bit
+//!   halves the Cortex-M4 multiplies by the input with `smlabb` / `smlatb` (two
+//!   multiply-accumulates per load); elsewhere `[i16; 2]`, so a block is an `i16` vector that
+//!   x86-64 multiplies lane-wise;
+//! - biases are bounded ([`super::quantize::BIAS_LIMIT`]) so that the accumulator cannot overflow
+//!   and needs no saturation;
 //! - the requantisation shift and its rounding half are precomputed per channel
 //!   ([`requantize_shifted`]).
 
@@ -20,8 +25,8 @@ use super::layers::{
     ACTIONS, DENSE_WIDTH, DENSE1_IN, HEAD_WIDTH, SLOT_FEATURES, SLOT_WIDTH, with_layers,
 };
 use super::quantize::{
-    ActivationQuant, INPUT_OFFSET, MAX_LAYER_INPUTS, activation_params, fold_zero_point,
-    quantize_activation, quantize_layer, requant_shift, requantize_shifted,
+    ActivationQuant, LANES, MAX_LAYER_INPUTS, activation_params, quantize_activation,
+    quantize_layer, requant_shift, requantize_shifted,
 };
 use super::weights::{Dense, NetworkWeights};
 use super::{ActivationRanges, NetworkOutput};
@@ -31,15 +36,20 @@ use crate::params::Params;
 use crate::scene::Scene;
 use crate::search::{Evaluation, Evaluator};
 
-/// One quantised dense layer, for an input of known quantisation (its zero point is folded in).
-/// `PAIRS` is `IN.div_ceil(2)`, the words of one packed row (checked at compile time).
+/// Words of one block's weights for one input ([`LANES`] channels in pairs).
+const LANE_PAIRS: usize = LANES / 2;
+
+/// One quantised dense layer, for an input of known quantisation. `BLOCKS` is
+/// `OUT.div_ceil(LANES)`, the blocks of [`LANES`] output channels (checked at compile time).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct QDense<const OUT: usize, const IN: usize, const PAIRS: usize> {
-    /// int8 weight values (−127…127), one row per output channel, inputs `2j` and `2j + 1` in
-    /// pair `j` ([`pair`]; an odd row's last high half is 0).
-    pub weight: [[Pair; PAIRS]; OUT],
-    /// Biases with the input zero point folded in: `round(b/(s_in·s_w[c])) − z_in·Σ_i w[c][i]`.
+pub struct QDense<const OUT: usize, const IN: usize, const BLOCKS: usize> {
+    /// int8 weight values (−127…127), column-major by blocks: `weight[b][i][j]` pairs channels
+    /// `LANES·b + 2j` and `LANES·b + 2j + 1` for input `i` ([`pair`]; channels past `OUT` are 0).
+    pub weight: [[[Pair; LANE_PAIRS]; IN]; BLOCKS],
+    /// Biases `round(b/(s_in·s_w[c]))`.
     pub bias: [i32; OUT],
+    /// The input's zero point `z_in` (an input equal to it contributes nothing).
+    pub input_zero: i32,
     /// Requantisation mantissas `m0` (0 for a head).
     pub multiplier: [i32; OUT],
     /// Total requantisation right shifts `s = 31 + r` (see [`requant_shift`]).
@@ -50,7 +60,7 @@ pub struct QDense<const OUT: usize, const IN: usize, const PAIRS: usize> {
     pub weight_scale: [f32; OUT],
 }
 
-impl<const OUT: usize, const IN: usize, const PAIRS: usize> QDense<OUT, IN, PAIRS> {
+impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLOCKS> {
     /// Quantises `d` for an input quantised as `input`, requantising into `out` (None: a head).
     pub fn from_dense(
         d: &Dense<OUT, IN>,
@@ -62,18 +72,22 @@ impl<const OUT: usize, const IN: usize, const PAIRS: usize> QDense<OUT, IN, PAIR
                 IN <= MAX_LAYER_INPUTS,
                 "a quantised layer has at most 128 inputs"
             );
-            assert!(PAIRS == IN.div_ceil(2), "PAIRS must be IN.div_ceil(2)");
+            assert!(
+                BLOCKS == OUT.div_ceil(LANES),
+                "BLOCKS must be OUT.div_ceil(LANES)"
+            );
         };
         let mut q = Self {
-            weight: [[pair(0, 0); PAIRS]; OUT],
+            weight: [[[pair(0, 0); LANE_PAIRS]; IN]; BLOCKS],
             bias: [0; OUT],
+            input_zero: input.zero_point,
             multiplier: [0; OUT],
             shift: [0; OUT],
             half: [0; OUT],
             weight_scale: [0.0; OUT],
         };
         let mut w8 = [[0i8; IN]; OUT];
-        let (mut b32, mut r) = ([0i32; OUT], [0i32; OUT]);
+        let mut r = [0i32; OUT];
         let flat: &[f32] = d.weight.as_flattened();
         // The shapes are the const generics of `Dense` and `Self`: they always fit.
         let _fits = quantize_layer(
@@ -82,35 +96,50 @@ impl<const OUT: usize, const IN: usize, const PAIRS: usize> QDense<OUT, IN, PAIR
             input.scale,
             out,
             w8.as_flattened_mut(),
-            &mut b32,
+            &mut q.bias,
             &mut q.multiplier,
             &mut r,
             &mut q.weight_scale,
         );
+        q.weight = block_columns(&w8);
         for c in 0..OUT {
-            q.weight[c] = pair_weights(&w8[c]);
-            q.bias[c] = fold_zero_point(b32[c], &w8[c], input.zero_point);
             (q.shift[c], q.half[c]) = requant_shift(r[c]);
         }
         q
     }
 
-    /// `bias + Σ w·(x − z_in)` per output channel, for a paired input: within ±2^31 by the
-    /// bias bound, no saturation. All channels first, then the requantisation: kept apart,
-    /// LLVM vectorises the dot products on x86-64.
+    /// `bias + Σ w·(x − z_in)` per output channel: within ±2^31 by the bias bound, no
+    /// saturation. The inputs away from the zero point are listed once; then block by block,
+    /// the listed inputs' columns are multiplied in.
     #[inline]
-    fn accumulate(&self, x: &[Pair; PAIRS]) -> [i32; OUT] {
+    fn accumulate(&self, x: &[i8; IN]) -> [i32; OUT] {
+        let mut live = [(0u8, 0i16); IN];
+        let mut n = 0;
+        for (i, &v) in x.iter().enumerate() {
+            // |x − z_in| ≤ 255: exact as i16, which is what the 16-bit multiplies take.
+            let d = (v as i32 - self.input_zero) as i16;
+            if d != 0 {
+                // IN ≤ 128 (checked in `from_dense`), so `i` fits in a u8 and `n < IN`.
+                if let Some(slot) = live.get_mut(n) {
+                    *slot = (i as u8, d);
+                }
+                n += 1;
+            }
+        }
+        let live = live.get(..n).unwrap_or(&[]);
         let mut acc = self.bias;
-        for (a, row) in acc.iter_mut().zip(&self.weight) {
-            *a += dot(row, x);
+        for (block, out) in self.weight.iter().zip(acc.chunks_mut(LANES)) {
+            let mut sums = [0i32; LANES];
+            for &(i, d) in live {
+                if let Some(column) = block.get(i as usize) {
+                    multiply_accumulate(&mut sums, column, d);
+                }
+            }
+            for (a, s) in out.iter_mut().zip(sums) {
+                *a += s;
+            }
         }
         acc
-    }
-
-    /// The accumulators of a raw int8 input ([`Self::accumulate`] after pairing it).
-    #[inline]
-    fn accumulate_input(&self, x: &[i8; IN]) -> [i32; OUT] {
-        self.accumulate(&pair_input::<IN, PAIRS>(x))
     }
 
     /// Channel `c`'s accumulator to int8 with the output's zero point `z`, clamped below at
@@ -128,28 +157,27 @@ impl<const OUT: usize, const IN: usize, const PAIRS: usize> QDense<OUT, IN, PAIR
     pub fn apply(&self, x: &[i8; IN], out: ActivationQuant, relu: bool) -> [i8; OUT] {
         let z = out.zero_point;
         let lo = if relu { z } else { -128 };
-        let acc = self.accumulate_input(x);
+        let acc = self.accumulate(x);
         core::array::from_fn(|c| self.requantize(c, acc[c], z, lo))
     }
 
     /// int8 → f32 (a head): `acc·s_in·s_w[c]`.
     pub fn apply_dequantised(&self, x: &[i8; IN], input: ActivationQuant) -> [f32; OUT] {
-        let x = pair_input::<IN, PAIRS>(x);
-        let acc = self.accumulate(&x);
+        let acc = self.accumulate(x);
         core::array::from_fn(|c| acc[c] as f32 * input.scale * self.weight_scale[c])
     }
 }
 
-/// Two int8 values as one operand of the dot product: on Arm a word whose signed 16-bit halves
-/// are the two values (low = first), read with one load by the dual 16-bit multiply-accumulates.
+/// Two int8 weight values as one operand: on Arm a word whose signed 16-bit halves are the two
+/// values (low = the even channel), read with one load by two 16-bit multiply-accumulates.
 #[cfg(target_arch = "arm")]
 pub type Pair = u32;
-/// Two int8 values as one operand of the dot product: elsewhere two `i16`s, so that a row is a
-/// plain `i16` vector that x86-64 multiplies many lanes at a time.
+/// Two int8 weight values as one operand: elsewhere two `i16`s, so that a block is a plain
+/// `i16` vector that x86-64 multiplies many lanes at a time.
 #[cfg(not(target_arch = "arm"))]
 pub type Pair = [i16; 2];
 
-/// The [`Pair`] of `lo` (the even input) and `hi` (the odd one).
+/// The [`Pair`] of `lo` (the even channel) and `hi` (the odd one).
 pub const fn pair(lo: i16, hi: i16) -> Pair {
     #[cfg(target_arch = "arm")]
     {
@@ -161,42 +189,35 @@ pub const fn pair(lo: i16, hi: i16) -> Pair {
     }
 }
 
-/// `Σ w·x` over paired vectors (at most 127·128·2·PAIRS in magnitude: exact in i32).
-#[inline]
-fn dot<const PAIRS: usize>(w: &[Pair; PAIRS], x: &[Pair; PAIRS]) -> i32 {
-    let mut s = 0i32;
+/// `sums[l] += w[l]·d` for one input's column of a block (at most 127·255 per term: exact).
+#[inline(always)]
+fn multiply_accumulate(sums: &mut [i32; LANES], column: &[Pair; LANE_PAIRS], d: i16) {
+    let d = d as i32;
     #[cfg(target_arch = "arm")]
-    for (&w, &x) in w.iter().zip(x) {
-        // Low halves times low halves plus high times high: `smlabb` + `smlatt`.
-        s += (w as i16 as i32) * (x as i16 as i32);
-        s += ((w as i32) >> 16) * ((x as i32) >> 16);
+    for (two, &w) in sums.chunks_exact_mut(2).zip(column) {
+        // The low half and the high half times the input: `smlabb` + `smlatb`.
+        two[0] += (w as i16 as i32) * d;
+        two[1] += ((w as i32) >> 16) * d;
     }
     #[cfg(not(target_arch = "arm"))]
-    for (&w, &x) in w.as_flattened().iter().zip(x.as_flattened()) {
-        s += w as i32 * x as i32;
+    for (s, &w) in sums.iter_mut().zip(column.as_flattened()) {
+        *s += w as i32 * d;
     }
-    s
 }
 
-/// A weight row in pairs ([`pair`]), an odd tail paired with 0.
-fn pair_weights<const IN: usize, const PAIRS: usize>(row: &[i8; IN]) -> [Pair; PAIRS] {
-    let mut p = [pair(0, 0); PAIRS];
-    for (p, two) in p.iter_mut().zip(row.chunks(2)) {
-        *p = pair(two[0] as i16, two.get(1).map_or(0, |&w| w as i16));
-    }
-    p
-}
-
-/// A layer input in pairs, each value offset by [`INPUT_OFFSET`] (its weight is 0 in an odd
-/// tail, whose value does not matter).
-#[inline]
-fn pair_input<const IN: usize, const PAIRS: usize>(x: &[i8; IN]) -> [Pair; PAIRS] {
-    let at = |v: i8| (v as i32 + INPUT_OFFSET) as i16;
-    let mut p = [pair(0, 0); PAIRS];
-    for (p, two) in p.iter_mut().zip(x.chunks(2)) {
-        *p = pair(at(two[0]), two.get(1).map_or(0, |&v| at(v)));
-    }
-    p
+/// The weight rows `w[c][i]` as blocks of columns ([`QDense::weight`]).
+fn block_columns<const OUT: usize, const IN: usize, const BLOCKS: usize>(
+    w: &[[i8; IN]; OUT],
+) -> [[[Pair; LANE_PAIRS]; IN]; BLOCKS] {
+    let at = |c: usize, i: usize| w.get(c).map_or(0, |row| row[i] as i16);
+    core::array::from_fn(|b| {
+        core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                let c = LANES * b + 2 * j;
+                pair(at(c, i), at(c + 1, i))
+            })
+        })
+    })
 }
 
 macro_rules! quantized_network {
@@ -204,7 +225,7 @@ macro_rules! quantized_network {
         /// The whole quantised network, one field per row of the layer table.
         #[derive(Clone, Debug, PartialEq)]
         pub struct QuantizedNetwork {
-            $(#[doc = $doc] pub $name: QDense<$out, $in, { ($in as usize).div_ceil(2) }>,)*
+            $(#[doc = $doc] pub $name: QDense<$out, $in, { ($out as usize).div_ceil(LANES) }>,)*
             /// Activation parameters, in [`ActivationRanges::NAMES`] order.
             pub activations: [ActivationQuant; 7],
         }
@@ -249,7 +270,7 @@ impl QuantizedNetwork {
             // takes the plain path below.
             let mut most = [i32::MIN; SLOT_WIDTH];
             for slot in slots {
-                let acc = self.slot2.accumulate_input(&slot_input(slot));
+                let acc = self.slot2.accumulate(&slot_input(slot));
                 for (m, &v) in most.iter_mut().zip(&acc) {
                     *m = (*m).max(v);
                 }

@@ -293,17 +293,17 @@ mod tests {
         assert_eq!(rounding_right_shift(-6, 2), -2);
     }
 
-    /// A layer with its zero point folded in and its rows packed in pairs (an odd row here)
-    /// computes exactly the plain formula
-    /// `clamp(requantize(sat(b + Σ w·(x − z_in))) + z_out)` of the unfolded integers.
+    /// A layer in column-major blocks that skips the inputs at the zero point (here with a
+    /// partial block of channels) computes exactly the plain formula
+    /// `clamp(requantize(sat(b + Σ w·(x − z_in))) + z_out)`.
     #[test]
-    fn folded_layer_equals_the_plain_formula() {
+    fn blocked_layer_equals_the_plain_formula() {
         use super::int8::QDense;
         use super::quantize::{ActivationQuant, quantize_layer};
         use super::weights::Dense;
         let mut rng = Rng::from_seed(12);
         let mut u = |k: f32| k * (2.0 * rng.uniform() - 1.0);
-        let d: Dense<8, 5> = Dense {
+        let d: Dense<11, 5> = Dense {
             weight: core::array::from_fn(|_| core::array::from_fn(|_| u(1.0))),
             bias: core::array::from_fn(|_| u(0.5)),
         };
@@ -316,9 +316,9 @@ mod tests {
                 scale: 0.021,
                 zero_point: z_out,
             };
-            let q: QDense<8, 5, 3> = QDense::from_dense(&d, input, Some(out));
+            let q: QDense<11, 5, 2> = QDense::from_dense(&d, input, Some(out));
             let (mut w8, mut b, mut m, mut r, mut sc) =
-                ([0i8; 40], [0i32; 8], [0i32; 8], [0i32; 8], [0f32; 8]);
+                ([0i8; 55], [0i32; 11], [0i32; 11], [0i32; 11], [0f32; 11]);
             quantize_layer(
                 d.weight.as_flattened(),
                 &d.bias,
@@ -331,10 +331,18 @@ mod tests {
                 &mut sc,
             )
             .unwrap();
-            for _ in 0..200 {
-                let x: [i8; 5] = core::array::from_fn(|_| (u(128.0) as i32).clamp(-128, 127) as i8);
+            for k in 0..400 {
+                // Every other input at the zero point half of the time (the skipped case).
+                let x: [i8; 5] = core::array::from_fn(|i| {
+                    let v = (u(128.0) as i32).clamp(-128, 127) as i8;
+                    if k % 2 == 0 && i % 2 == 0 {
+                        z_in as i8
+                    } else {
+                        v
+                    }
+                });
                 for relu in [false, true] {
-                    let plain: [i8; 8] = core::array::from_fn(|c| {
+                    let plain: [i8; 11] = core::array::from_fn(|c| {
                         let dot: i32 = (0..5)
                             .map(|i| w8[c * 5 + i] as i32 * (x[i] as i32 - z_in))
                             .sum();

@@ -73,9 +73,8 @@ pub fn quantize_weight(w: f32, scale: f32) -> i8 {
 }
 
 /// The largest magnitude of a quantised bias, `2^31 − 2^23`: with at most [`MAX_LAYER_INPUTS`]
-/// inputs, `|Σ w·(x − z)|` and `|(z + INPUT_OFFSET)·Σ w|` are each `≤ 127·255·128 < 2^22`, so a
-/// layer's int32 accumulator never overflows and needs no saturation (a bias this large would
-/// saturate every output anyway).
+/// inputs, `|Σ w·(x − z)| ≤ 127·255·128 < 2^22`, so a layer's int32 accumulator never overflows
+/// and needs no saturation (a bias this large would saturate every output anyway).
 pub const BIAS_LIMIT: i32 = i32::MAX - (1 << 23);
 
 /// The most inputs a quantised layer may have (for [`BIAS_LIMIT`]).
@@ -126,22 +125,11 @@ pub fn requantize(acc: i32, m0: i32, r: i32) -> i32 {
     v.clamp(i32::MIN as i64, i32::MAX as i64) as i32
 }
 
-/// What a layer adds to each int8 input before multiplying: the inputs become `x + 128` in
-/// 0…255, 16-bit values that are not 8-bit ones — the shape of x86-64's 16-bit multiply-add
-/// (`pmaddwd`, which LLVM does not use once it can prove the operands fit in 8 bits), and no
-/// cost on the Cortex-M4, whose multiply-accumulates take 16-bit halves either way.
-pub const INPUT_OFFSET: i32 = 128;
-
-/// The input zero point folded into a bias: `bias − (z_in + INPUT_OFFSET)·Σ_i w_i`, so that a
-/// layer computes `bias + Σ w·(x − z_in)` as `folded + Σ w·(x + INPUT_OFFSET)` without a
-/// per-input subtraction. Exact in i32 for a bias within [`BIAS_LIMIT`] and at most
-/// [`MAX_LAYER_INPUTS`] weights (saturated beyond, which [`quantize_bias`] and the layer shapes
-/// rule out).
-pub fn fold_zero_point(bias: i32, row: &[i8], z_in: i32) -> i32 {
-    let sum: i64 = row.iter().map(|&w| w as i64).sum();
-    let folded = bias as i64 - (z_in + INPUT_OFFSET) as i64 * sum;
-    folded.clamp(i32::MIN as i64, i32::MAX as i64) as i32
-}
+/// Output channels per block of a quantised layer (`int8::QDense`): the accumulators that one
+/// pass over the inputs keeps in registers (eight = four pairs of 16-bit weights; a Cortex-M4
+/// has about a dozen general registers to spare). The weights' layout depends on it, so
+/// `core/build.rs` reads it here.
+pub const LANES: usize = 8;
 
 /// The total right shift `s = 31 + clamp(r, −31, 31)` of [`requantize`] and its rounding half
 /// `2^(s−1)` (0 when `s = 0`), computed once per channel instead of once per output.
