@@ -138,14 +138,18 @@ fn emit_case(
             .collect();
         let (shift, half): (Vec<u32>, Vec<i64>) =
             r.iter().map(|&r| quantize::requant_shift(r)).unzip();
+        let floor: Vec<i32> = (0..*o)
+            .map(|c| quantize::relu_floor(m[c], shift[c], half[c]))
+            .collect();
         let _ = writeln!(
             out,
-            "    {name}: QDense {{ weight: [{}], bias: {}, input_zero: {z_in}, multiplier: {}, shift: {}, half: {}, weight_scale: {} }},",
+            "    {name}: QDense {{ weight: [{}], bias: {}, input_zero: {z_in}, multiplier: {}, shift: {}, half: {}, relu_floor: {}, weight_scale: {} }},",
             blocks.join(","),
             ints(&bq),
             ints(&m),
             ints(&shift),
             ints(&half),
+            ints(&floor),
             floats(&sc)
         );
     }

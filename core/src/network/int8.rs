@@ -26,7 +26,7 @@ use super::layers::{
 };
 use super::quantize::{
     ActivationQuant, LANES, MAX_LAYER_INPUTS, activation_params, quantize_activation,
-    quantize_layer, requant_shift, requantize_shifted,
+    quantize_layer, relu_floor, requant_shift, requantize_shifted,
 };
 use super::weights::{Dense, NetworkWeights};
 use super::{ActivationRanges, NetworkOutput};
@@ -56,6 +56,9 @@ pub struct QDense<const OUT: usize, const IN: usize, const BLOCKS: usize> {
     pub shift: [u32; OUT],
     /// The rounding half `2^(s−1)` of each shift.
     pub half: [i64; OUT],
+    /// The largest accumulator whose ReLU output is the zero point ([`relu_floor`]): most
+    /// channels after a ReLU are at 0, and they skip the 64-bit requantisation.
+    pub relu_floor: [i32; OUT],
     /// Per-channel weight scales `s_w[c]`.
     pub weight_scale: [f32; OUT],
 }
@@ -84,6 +87,7 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
             multiplier: [0; OUT],
             shift: [0; OUT],
             half: [0; OUT],
+            relu_floor: [0; OUT],
             weight_scale: [0.0; OUT],
         };
         let mut w8 = [[0i8; IN]; OUT];
@@ -104,29 +108,32 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
         q.weight = block_columns(&w8);
         for c in 0..OUT {
             (q.shift[c], q.half[c]) = requant_shift(r[c]);
+            q.relu_floor[c] = relu_floor(q.multiplier[c], q.shift[c], q.half[c]);
         }
         q
     }
 
-    /// `bias + Σ w·(x − z_in)` per output channel: within ±2^31 by the bias bound, no
-    /// saturation. The inputs away from the zero point are listed once; then block by block,
-    /// the listed inputs' columns are multiplied in.
+    /// The inputs of `x` away from the zero point, as `(index, x − z_in)`.
     #[inline]
-    fn accumulate(&self, x: &[i8; IN]) -> [i32; OUT] {
-        let mut live = [(0u8, 0i16); IN];
-        let mut n = 0;
+    fn live(&self, x: &[i8; IN]) -> Live<IN> {
+        let mut live = Live::new();
         for (i, &v) in x.iter().enumerate() {
             // |x − z_in| ≤ 255: exact as i16, which is what the 16-bit multiplies take.
             let d = (v as i32 - self.input_zero) as i16;
             if d != 0 {
-                // IN ≤ 128 (checked in `from_dense`), so `i` fits in a u8 and `n < IN`.
-                if let Some(slot) = live.get_mut(n) {
-                    *slot = (i as u8, d);
-                }
-                n += 1;
+                // IN ≤ 128 (checked in `from_dense`): `i` fits in a u8, and the list has room
+                // for every input.
+                let _ = live.push((i as u8, d));
             }
         }
-        let live = live.get(..n).unwrap_or(&[]);
+        live
+    }
+
+    /// `bias + Σ w·(x − z_in)` per output channel, from the live inputs ([`Self::live`]):
+    /// within ±2^31 by the bias bound, no saturation. Block by block, the live inputs' columns
+    /// are multiplied in.
+    #[inline]
+    fn accumulate(&self, live: &[(u8, i16)]) -> [i32; OUT] {
         let mut acc = self.bias;
         for (block, out) in self.weight.iter().zip(acc.chunks_mut(LANES)) {
             let mut sums = [0i32; LANES];
@@ -143,30 +150,65 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
     }
 
     /// Channel `c`'s accumulator to int8 with the output's zero point `z`, clamped below at
-    /// `lo` (`z` for a ReLU, −128 otherwise). Non-decreasing in `acc` for a non-negative
+    /// `z` (a ReLU) if `relu`, else at −128. Non-decreasing in `acc` for a non-negative
     /// multiplier and non-increasing for a negative one (every step is: the product, the
     /// rounding shift, the clamps), which is what lets [`QuantizedNetwork::forward`] max-pool
     /// before requantising.
     #[inline]
-    fn requantize(&self, c: usize, acc: i32, z: i32, lo: i32) -> i8 {
+    fn requantize(&self, c: usize, acc: i32, z: i32, relu: bool) -> i8 {
+        if relu && acc <= self.relu_floor[c] {
+            return z.clamp(-128, 127) as i8;
+        }
+        let lo = if relu { z } else { -128 };
         let v = requantize_shifted(acc, self.multiplier[c], self.shift[c], self.half[c]);
         (v + z).clamp(lo, 127) as i8
     }
 
     /// int8 → int8 with the output's zero point; `relu` clamps at real 0 (the zero point).
     pub fn apply(&self, x: &[i8; IN], out: ActivationQuant, relu: bool) -> [i8; OUT] {
-        let z = out.zero_point;
-        let lo = if relu { z } else { -128 };
-        let acc = self.accumulate(x);
-        core::array::from_fn(|c| self.requantize(c, acc[c], z, lo))
+        self.apply_live(&self.live(x), out, relu)
+    }
+
+    /// [`Self::apply`] from the live inputs.
+    #[inline]
+    fn apply_live(&self, live: &[(u8, i16)], out: ActivationQuant, relu: bool) -> [i8; OUT] {
+        let acc = self.accumulate(live);
+        core::array::from_fn(|c| self.requantize(c, acc[c], out.zero_point, relu))
+    }
+
+    /// The ReLU outputs (zero point `z_out`) as the live inputs of a next layer whose input
+    /// zero point is `z_next`: the same numbers as [`Self::apply`] then that layer's `live`,
+    /// without the int8 vector in between.
+    #[inline]
+    fn relu_live(&self, live: &[(u8, i16)], z_out: i32, z_next: i32) -> Live<OUT> {
+        let acc = self.accumulate(live);
+        let mut next = Live::new();
+        for (c, &a) in acc.iter().enumerate() {
+            let d = (self.requantize(c, a, z_out, true) as i32 - z_next) as i16;
+            if d != 0 {
+                // OUT ≤ 128 for a layer that feeds another (its input bound): room for all.
+                let _ = next.push((c as u8, d));
+            }
+        }
+        next
     }
 
     /// int8 → f32 (a head): `acc·s_in·s_w[c]`.
     pub fn apply_dequantised(&self, x: &[i8; IN], input: ActivationQuant) -> [f32; OUT] {
-        let acc = self.accumulate(x);
+        self.dequantise_live(&self.live(x), input)
+    }
+
+    /// [`Self::apply_dequantised`] from the live inputs.
+    #[inline]
+    fn dequantise_live(&self, live: &[(u8, i16)], input: ActivationQuant) -> [f32; OUT] {
+        let acc = self.accumulate(live);
         core::array::from_fn(|c| acc[c] as f32 * input.scale * self.weight_scale[c])
     }
 }
+
+/// A layer's inputs away from its input zero point, as `(index, x − z_in)`: after a ReLU most
+/// inputs are at the zero point and contribute nothing.
+type Live<const N: usize> = heapless::Vec<(u8, i16), N>;
 
 /// Two int8 weight values as one operand: on Arm a word whose signed 16-bit halves are the two
 /// values (low = the even channel), read with one load by two 16-bit multiply-accumulates.
@@ -255,9 +297,11 @@ impl QuantizedNetwork {
         let filled = f.filled.min(SLOTS);
         let padding = (filled < SLOTS).then_some(&EMPTY_SLOT);
         let slots = f.slots[..filled].iter().chain(padding);
+        // Each layer hands the next only its outputs away from the zero point.
         let slot_input = |slot: &[f32; SLOT_FEATURES]| {
-            self.slot1
-                .apply(&slot.map(|v| quantize_activation(v, a[0])), a[1], true)
+            let x = slot.map(|v| quantize_activation(v, a[0]));
+            let z = (a[1].zero_point, self.slot2.input_zero);
+            self.slot1.relu_live(&self.slot1.live(&x), z.0, z.1)
         };
         let mut x = [i8::MIN; DENSE1_IN];
         let pooled = &mut x[..SLOT_WIDTH];
@@ -277,11 +321,11 @@ impl QuantizedNetwork {
             }
             let z2 = a[2].zero_point;
             for (c, q) in pooled.iter_mut().enumerate() {
-                *q = self.slot2.requantize(c, most[c], z2, z2);
+                *q = self.slot2.requantize(c, most[c], z2, true);
             }
         } else {
             for slot in slots {
-                let h2 = self.slot2.apply(&slot_input(slot), a[2], true);
+                let h2 = self.slot2.apply_live(&slot_input(slot), a[2], true);
                 for (p, h) in pooled.iter_mut().zip(h2) {
                     *p = (*p).max(h);
                 }
@@ -290,13 +334,24 @@ impl QuantizedNetwork {
         for (q, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {
             *q = quantize_activation(e, a[2]);
         }
-        let d1 = self.dense1.apply(&x, a[3], true);
-        let d2 = self.dense2.apply(&d1, a[4], true);
-        let p1 = self.policy1.apply(&d2, a[5], true);
-        let v1 = self.value1.apply(&d2, a[6], true);
+        let d1 = self.dense1.relu_live(
+            &self.dense1.live(&x),
+            a[3].zero_point,
+            self.dense2.input_zero,
+        );
+        // dense2 feeds both heads, each of which lists its own live inputs.
+        let d2 = self.dense2.apply_live(&d1, a[4], true);
+        let p1 = self.policy1.live(&d2);
+        let v1 = self.value1.live(&d2);
+        let p1 = self
+            .policy1
+            .relu_live(&p1, a[5].zero_point, self.policy2.input_zero);
+        let v1 = self
+            .value1
+            .relu_live(&v1, a[6].zero_point, self.value2.input_zero);
         NetworkOutput {
-            logits: self.policy2.apply_dequantised(&p1, a[5]),
-            value_logit: self.value2.apply_dequantised(&v1, a[6])[0],
+            logits: self.policy2.dequantise_live(&p1, a[5]),
+            value_logit: self.value2.dequantise_live(&v1, a[6])[0],
         }
     }
 }

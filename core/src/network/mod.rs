@@ -415,8 +415,27 @@ mod tests {
         }
     }
 
+    /// The ReLU shortcut's floor is exactly where the requantised value turns positive.
+    #[test]
+    fn relu_floor_is_the_last_accumulator_at_zero() {
+        use super::quantize::{relu_floor, requant_shift, requantize_shifted};
+        let mut rng = Rng::from_seed(5);
+        for k in 0..2000 {
+            let m0 = (1u32 << 30) as i32 + (rng.uniform() * (1u32 << 30) as f32) as i32;
+            let (s, half) = requant_shift((k % 40) - 8);
+            let f = relu_floor(m0, s, half);
+            assert!(requantize_shifted(f, m0, s, half) <= 0, "{m0} {s}");
+            if f < i32::MAX {
+                assert!(requantize_shifted(f + 1, m0, s, half) > 0, "{m0} {s}");
+            }
+        }
+        assert_eq!(relu_floor(0, 40, 1 << 39), i32::MAX);
+        assert_eq!(relu_floor(-5, 40, 1 << 39), i32::MIN);
+    }
+
     #[test]
     fn pooling_the_accumulators_gives_the_same_bits() {
+        use super::quantize::relu_floor;
         let w = NetworkWeights::initialised(7);
         let mut rng = Rng::from_seed(9);
         let mut ranges = ActivationRanges::EMPTY;
@@ -428,8 +447,10 @@ mod tests {
             if k == 200 {
                 // Negative multipliers never come out of quantisation; pooling must stay exact
                 // for them too (the smallest accumulator is the largest output then).
-                for m in q.slot2.multiplier.iter_mut().step_by(3) {
-                    *m = -*m;
+                let l = &mut q.slot2;
+                for c in (0..SLOT_WIDTH).step_by(3) {
+                    l.multiplier[c] = -l.multiplier[c];
+                    l.relu_floor[c] = relu_floor(l.multiplier[c], l.shift[c], l.half[c]);
                 }
             }
             let f = random_features(&mut rng, k % 21);

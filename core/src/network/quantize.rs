@@ -161,6 +161,28 @@ pub fn requantize_shifted(acc: i32, m0: i32, s: u32, half: i64) -> i32 {
     }
 }
 
+/// The largest accumulator that [`requantize_shifted`] maps to 0 or below: for every
+/// `acc ≤ relu_floor(..)` a ReLU output is its zero point, without the 64-bit product. Exact by
+/// bisection, as the requantisation is non-decreasing in `acc` for `m0 ≥ 0`; a negative
+/// multiplier (never made by quantisation) gets `i32::MIN`, which no accumulator reaches
+/// ([`BIAS_LIMIT`]), so it never takes the shortcut.
+pub fn relu_floor(m0: i32, s: u32, half: i64) -> i32 {
+    if m0 < 0 {
+        return i32::MIN;
+    }
+    // v(0) = 0, so the floor is in [0, i32::MAX]: keep v(lo) ≤ 0 < v(hi + 1).
+    let (mut lo, mut hi) = (0i64, i32::MAX as i64);
+    while lo < hi {
+        let mid = lo + (hi - lo + 1) / 2;
+        if requantize_shifted(mid as i32, m0, s, half) <= 0 {
+            lo = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    lo as i32
+}
+
 /// The slices given to [`quantize_layer`] do not fit together: `weight` is not `out × in` for
 /// `out = bias.len()`, or an output slice is shorter than the layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

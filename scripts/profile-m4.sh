@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Where the time goes on the Cortex-M4F: a sampling profile of the firmware that
+# scripts/target-m4.sh built (tests/cortex-m4, exact nodes), run under QEMU with -icount as
+# there. gdb attaches to QEMU's gdb stub, and this script interrupts it every few milliseconds
+# of host time and records the program counter: under -icount the host time is close to
+# proportional to guest instructions, so the shares approximate instruction shares (a sample,
+# not a count — a few hundred samples give ±2–3 points; the counts in results/target-m4.txt are
+# the measurement). Prints the functions by share of samples.
+# Installs gdb-multiarch with apt-get if it is missing. Run scripts/target-m4.sh first.
+#
+# Usage: scripts/profile-m4.sh [samples]   (default 600, about a minute)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+samples=${1:-600}
+elf=tests/cortex-m4/target/thumbv7em-none-eabihf/release/zerodrive-cortex-m4
+if [ ! -f "$elf" ]; then
+  echo "no firmware at $elf: run scripts/target-m4.sh first" >&2
+  exit 2
+fi
+if ! command -v gdb-multiarch > /dev/null; then
+  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends gdb-multiarch > /dev/null
+fi
+work=$(mktemp -d)
+trap 'pkill -P $$ 2> /dev/null || true; rm -rf "$work"' EXIT
+port=$((20000 + RANDOM % 20000))
+{
+  echo "set pagination off"
+  echo "set confirm off"
+  echo "set print asm-demangle on"
+  echo "target remote :$port"
+  for _ in $(seq "$samples"); do
+    echo "continue"
+    echo "info symbol \$pc"
+  done
+  echo "kill"
+} > "$work/cmds.gdb"
+# The same machine and clock as the firmware's runner (tests/cortex-m4/.cargo/config.toml).
+qemu-system-arm -cpu cortex-m4 -machine mps2-an386 -nographic -monitor none -serial none \
+  -semihosting-config enable=on,target=native -icount shift=5,align=off,sleep=off \
+  -kernel "$elf" -gdb "tcp::$port" -S > "$work/qemu.log" 2>&1 &
+sleep 1
+gdb-multiarch -q -batch -x "$work/cmds.gdb" "$elf" > "$work/gdb.log" 2>&1 &
+gdb_pid=$!
+sleep 2
+# Each SIGINT stops the target; gdb prints the symbol and continues with the next command.
+for _ in $(seq $((samples + 20))); do
+  sleep 0.03
+  kill -INT "$gdb_pid" 2> /dev/null || break
+done
+wait "$gdb_pid" 2> /dev/null || true
+got=$(grep -c " in section " "$work/gdb.log" || true)
+echo "samples: $got (firmware $elf, QEMU mps2-an386 -icount)"
+grep " in section " "$work/gdb.log" \
+  | sed -E 's/ \+ [0-9]+ in section.*//; s/ in section.*//; s/::h[0-9a-f]{16}$//' \
+  | sort | uniq -c | sort -rn \
+  | awk -v n="$got" '{ c = $1; $1 = ""; printf "%5.1f %%  %s\n", 100 * c / n, substr($0, 2) }' \
+  | head -30
