@@ -106,9 +106,10 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
             &mut q.weight_scale,
         );
         q.weight = block_columns(&w8);
-        for c in 0..OUT {
-            (q.shift[c], q.half[c]) = requant_shift(r[c]);
-            q.relu_floor[c] = relu_floor(q.multiplier[c], q.shift[c], q.half[c]);
+        for (c, &r) in r.iter().enumerate() {
+            let (shift, half) = requant_shift(r);
+            (q.shift[c], q.half[c]) = (shift, half);
+            q.relu_floor[c] = relu_floor(q.multiplier[c], shift, half);
         }
         q
     }
