@@ -119,10 +119,17 @@ fn emit_case(
         // two channels of one input per `int8::pair` (a const fn, so the static stays a
         // constant); the shifts precomputed.
         let z_in = acts[a_in].zero_point;
-        let at = |c: usize, i: usize| if c < *o { wq[c * inp + i] } else { 0 };
+        let at = |c: usize, i: usize| {
+            if c < *o && i < *inp {
+                wq[c * inp + i]
+            } else {
+                0
+            }
+        };
         let blocks: Vec<String> = (0..o.div_ceil(quantize::LANES))
             .map(|b| {
-                let columns: Vec<String> = (0..*inp)
+                // Padded to a power of two, as QDense's COLS.
+                let columns: Vec<String> = (0..inp.next_power_of_two())
                     .map(|i| {
                         let ps: Vec<String> = (0..quantize::LANES / 2)
                             .map(|j| {

@@ -75,6 +75,7 @@ pub mod policy;
 pub mod rng;
 pub mod scene;
 pub mod search;
+pub mod soft_cos;
 
 pub use action::{Action, ActionMask};
 pub use controller::{Controller, EvaluatorKind, PaperController, Setup, Start};

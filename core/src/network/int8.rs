@@ -40,12 +40,15 @@ use crate::search::{Evaluation, Evaluator};
 const LANE_PAIRS: usize = LANES / 2;
 
 /// One quantised dense layer, for an input of known quantisation. `BLOCKS` is
-/// `OUT.div_ceil(LANES)`, the blocks of [`LANES`] output channels (checked at compile time).
+/// `OUT.div_ceil(LANES)`, the blocks of [`LANES`] output channels, and `COLS` is
+/// `IN.next_power_of_two()`, the columns a block stores (both checked at compile time): a
+/// power of two, so that an input index masked to it needs no bounds check in the inner loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct QDense<const OUT: usize, const IN: usize, const BLOCKS: usize> {
+pub struct QDense<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize> {
     /// int8 weight values (−127…127), column-major by blocks: `weight[b][i][j]` pairs channels
-    /// `LANES·b + 2j` and `LANES·b + 2j + 1` for input `i` ([`pair`]; channels past `OUT` are 0).
-    pub weight: [[[Pair; LANE_PAIRS]; IN]; BLOCKS],
+    /// `LANES·b + 2j` and `LANES·b + 2j + 1` for input `i` ([`pair`]; channels past `OUT` and
+    /// columns past `IN` are 0).
+    pub weight: [[[Pair; LANE_PAIRS]; COLS]; BLOCKS],
     /// Biases `round(b/(s_in·s_w[c]))`.
     pub bias: [i32; OUT],
     /// The input's zero point `z_in` (an input equal to it contributes nothing).
@@ -63,7 +66,9 @@ pub struct QDense<const OUT: usize, const IN: usize, const BLOCKS: usize> {
     pub weight_scale: [f32; OUT],
 }
 
-impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLOCKS> {
+impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
+    QDense<OUT, IN, BLOCKS, COLS>
+{
     /// Quantises `d` for an input quantised as `input`, requantising into `out` (None: a head).
     pub fn from_dense(
         d: &Dense<OUT, IN>,
@@ -79,9 +84,13 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
                 BLOCKS == OUT.div_ceil(LANES),
                 "BLOCKS must be OUT.div_ceil(LANES)"
             );
+            assert!(
+                COLS == IN.next_power_of_two(),
+                "COLS must be IN.next_power_of_two()"
+            );
         };
         let mut q = Self {
-            weight: [[[pair(0, 0); LANE_PAIRS]; IN]; BLOCKS],
+            weight: [[[pair(0, 0); LANE_PAIRS]; COLS]; BLOCKS],
             bias: [0; OUT],
             input_zero: input.zero_point,
             multiplier: [0; OUT],
@@ -114,7 +123,7 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
         q
     }
 
-    /// The inputs of `x` away from the zero point, as `(index, x − z_in)`.
+    /// The inputs of `x` away from the zero point ([`Live`]).
     #[inline]
     fn live(&self, x: &[i8; IN]) -> Live<IN> {
         let mut live = Live::new();
@@ -122,9 +131,8 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
             // |x − z_in| ≤ 255: exact as i16, which is what the 16-bit multiplies take.
             let d = (v as i32 - self.input_zero) as i16;
             if d != 0 {
-                // IN ≤ 128 (checked in `from_dense`): `i` fits in a u8, and the list has room
-                // for every input.
-                let _ = live.push((i as u8, d));
+                // The list has room for every input.
+                let _ = live.push(live_entry(i, d));
             }
         }
         live
@@ -134,14 +142,15 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
     /// within ±2^31 by the bias bound, no saturation. Block by block, the live inputs' columns
     /// are multiplied in.
     #[inline]
-    fn accumulate(&self, live: &[(u8, i16)]) -> [i32; OUT] {
+    fn accumulate(&self, live: &[u32]) -> [i32; OUT] {
         let mut acc = self.bias;
         for (block, out) in self.weight.iter().zip(acc.chunks_mut(LANES)) {
             let mut sums = [0i32; LANES];
-            for &(i, d) in live {
-                if let Some(column) = block.get(i as usize) {
-                    multiply_accumulate(&mut sums, column, d);
-                }
+            for &e in live {
+                // Masked to the power-of-two column count (an index is below IN anyway): the
+                // indexing needs no bounds check.
+                let column = &block[(e >> 16) as usize & (COLS - 1)];
+                multiply_accumulate(&mut sums, column, e);
             }
             for (a, s) in out.iter_mut().zip(sums) {
                 *a += s;
@@ -172,26 +181,31 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
 
     /// [`Self::apply`] from the live inputs.
     #[inline]
-    fn apply_live(&self, live: &[(u8, i16)], out: ActivationQuant, relu: bool) -> [i8; OUT] {
+    fn apply_live(&self, live: &[u32], out: ActivationQuant, relu: bool) -> [i8; OUT] {
         let acc = self.accumulate(live);
         core::array::from_fn(|c| self.requantize(c, acc[c], out.zero_point, relu))
     }
 
-    /// The ReLU outputs (zero point `z_out`) as the live inputs of a next layer whose input
-    /// zero point is `z_next`: the same numbers as [`Self::apply`] then that layer's `live`,
-    /// without the int8 vector in between.
+    /// The ReLU outputs (zero point `z_out`) as the live inputs of the layer `next` that reads
+    /// them: the same numbers as [`Self::apply`] then `next`'s `live`, without the int8 vector
+    /// in between.
     #[inline]
-    fn relu_live(&self, live: &[(u8, i16)], z_out: i32, z_next: i32) -> Live<OUT> {
+    fn relu_live<const NEXT_OUT: usize, const NEXT_BLOCKS: usize, const NEXT_COLS: usize>(
+        &self,
+        live: &[u32],
+        z_out: i32,
+        next: &QDense<NEXT_OUT, OUT, NEXT_BLOCKS, NEXT_COLS>,
+    ) -> Live<OUT> {
         let acc = self.accumulate(live);
-        let mut next = Live::new();
+        let mut out = Live::new();
         for (c, &a) in acc.iter().enumerate() {
-            let d = (self.requantize(c, a, z_out, true) as i32 - z_next) as i16;
+            let d = (self.requantize(c, a, z_out, true) as i32 - next.input_zero) as i16;
             if d != 0 {
-                // OUT ≤ 128 for a layer that feeds another (its input bound): room for all.
-                let _ = next.push((c as u8, d));
+                // Room for every output.
+                let _ = out.push(live_entry(c, d));
             }
         }
-        next
+        out
     }
 
     /// int8 → f32 (a head): `acc·s_in·s_w[c]`.
@@ -201,15 +215,22 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize> QDense<OUT, IN, BLO
 
     /// [`Self::apply_dequantised`] from the live inputs.
     #[inline]
-    fn dequantise_live(&self, live: &[(u8, i16)], input: ActivationQuant) -> [f32; OUT] {
+    fn dequantise_live(&self, live: &[u32], input: ActivationQuant) -> [f32; OUT] {
         let acc = self.accumulate(live);
         core::array::from_fn(|c| acc[c] as f32 * input.scale * self.weight_scale[c])
     }
 }
 
-/// A layer's inputs away from its input zero point, as `(index, x − z_in)`: after a ReLU most
-/// inputs are at the zero point and contribute nothing.
-type Live<const N: usize> = heapless::Vec<(u8, i16), N>;
+/// A layer's inputs away from its input zero point: after a ReLU most inputs are at the zero
+/// point and contribute nothing. One word per input, [`live_entry`].
+type Live<const N: usize> = heapless::Vec<u32, N>;
+
+/// Input `i` with `d = x − z_in` as one word: `i` in the high half, `d` in the low half, which
+/// the Cortex-M4's `smlabb` / `smlabt` read as the signed 16-bit operand as it is.
+#[inline(always)]
+fn live_entry(i: usize, d: i16) -> u32 {
+    ((i as u32) << 16) | d as u16 as u32
+}
 
 /// Two int8 weight values as one operand: on Arm a word whose signed 16-bit halves are the two
 /// values (low = the even channel), read with one load by two 16-bit multiply-accumulates.
@@ -232,10 +253,11 @@ pub const fn pair(lo: i16, hi: i16) -> Pair {
     }
 }
 
-/// `sums[l] += w[l]·d` for one input's column of a block (at most 127·255 per term: exact).
+/// `sums[l] += w[l]·d` for one input's column of a block, `d` the low half of the live entry
+/// `e` (at most 127·255 per term: exact).
 #[inline(always)]
-fn multiply_accumulate(sums: &mut [i32; LANES], column: &[Pair; LANE_PAIRS], d: i16) {
-    let d = d as i32;
+fn multiply_accumulate(sums: &mut [i32; LANES], column: &[Pair; LANE_PAIRS], e: u32) {
+    let d = e as u16 as i16 as i32;
     #[cfg(target_arch = "arm")]
     for (two, &w) in sums.chunks_exact_mut(2).zip(column) {
         // The low half and the high half times the input: `smlabb` + `smlatb`.
@@ -249,10 +271,10 @@ fn multiply_accumulate(sums: &mut [i32; LANES], column: &[Pair; LANE_PAIRS], d: 
 }
 
 /// The weight rows `w[c][i]` as blocks of columns ([`QDense::weight`]).
-fn block_columns<const OUT: usize, const IN: usize, const BLOCKS: usize>(
+fn block_columns<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>(
     w: &[[i8; IN]; OUT],
-) -> [[[Pair; LANE_PAIRS]; IN]; BLOCKS] {
-    let at = |c: usize, i: usize| w.get(c).map_or(0, |row| row[i] as i16);
+) -> [[[Pair; LANE_PAIRS]; COLS]; BLOCKS] {
+    let at = |c: usize, i: usize| w.get(c).and_then(|row| row.get(i)).map_or(0, |&v| v as i16);
     core::array::from_fn(|b| {
         core::array::from_fn(|i| {
             core::array::from_fn(|j| {
@@ -268,7 +290,12 @@ macro_rules! quantized_network {
         /// The whole quantised network, one field per row of the layer table.
         #[derive(Clone, Debug, PartialEq)]
         pub struct QuantizedNetwork {
-            $(#[doc = $doc] pub $name: QDense<$out, $in, { ($out as usize).div_ceil(LANES) }>,)*
+            $(#[doc = $doc] pub $name: QDense<
+                $out,
+                $in,
+                { ($out as usize).div_ceil(LANES) },
+                { ($in as usize).next_power_of_two() },
+            >,)*
             /// Activation parameters, in [`ActivationRanges::NAMES`] order.
             pub activations: [ActivationQuant; 7],
         }
@@ -301,8 +328,8 @@ impl QuantizedNetwork {
         // Each layer hands the next only its outputs away from the zero point.
         let slot_input = |slot: &[f32; SLOT_FEATURES]| {
             let x = slot.map(|v| quantize_activation(v, a[0]));
-            let z = (a[1].zero_point, self.slot2.input_zero);
-            self.slot1.relu_live(&self.slot1.live(&x), z.0, z.1)
+            self.slot1
+                .relu_live(&self.slot1.live(&x), a[1].zero_point, &self.slot2)
         };
         let mut x = [i8::MIN; DENSE1_IN];
         let pooled = &mut x[..SLOT_WIDTH];
@@ -335,21 +362,15 @@ impl QuantizedNetwork {
         for (q, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {
             *q = quantize_activation(e, a[2]);
         }
-        let d1 = self.dense1.relu_live(
-            &self.dense1.live(&x),
-            a[3].zero_point,
-            self.dense2.input_zero,
-        );
+        let d1 = self
+            .dense1
+            .relu_live(&self.dense1.live(&x), a[3].zero_point, &self.dense2);
         // dense2 feeds both heads, each of which lists its own live inputs.
         let d2 = self.dense2.apply_live(&d1, a[4], true);
         let p1 = self.policy1.live(&d2);
         let v1 = self.value1.live(&d2);
-        let p1 = self
-            .policy1
-            .relu_live(&p1, a[5].zero_point, self.policy2.input_zero);
-        let v1 = self
-            .value1
-            .relu_live(&v1, a[6].zero_point, self.value2.input_zero);
+        let p1 = self.policy1.relu_live(&p1, a[5].zero_point, &self.policy2);
+        let v1 = self.value1.relu_live(&v1, a[6].zero_point, &self.value2);
         NetworkOutput {
             logits: self.policy2.dequantise_live(&p1, a[5]),
             value_logit: self.value2.dequantise_live(&v1, a[6])[0],

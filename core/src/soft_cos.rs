@@ -1,0 +1,185 @@
+//! `libm::cosf` on `[0, 2π)`, bit for bit, in 64-bit fixed point — the cosine of the Box–Muller
+//! transform ([`crate::Rng::normal`]) on a single-precision FPU.
+//!
+//! `libm`'s `cosf` (FreeBSD's) reduces its argument and evaluates a short polynomial in `f64`,
+//! then rounds to `f32`. A Cortex-M4F has no `f64` hardware, so each of its dozen `f64`
+//! operations is a generic soft-float call, and the normals of the acceleration noise and of
+//! the particle filter were one of the largest costs of a step there. This module evaluates the
+//! same reduction and the same polynomials (libm's constants) in signed Q62 fixed point, about
+//! 2^-60 absolute, against the `f64` evaluation's 2^-53 relative; both then round to `f32`, and
+//! they can only disagree when the exact value lies within their difference of a rounding
+//! boundary. Whether that happens is settled exhaustively, not argued: a test runs every one of
+//! the 2^24 arguments `τ·u` that [`crate::Rng::uniform`] can give and requires the same bits as
+//! `libm::cosf` for each. Any other argument goes to `libm::cosf` itself.
+
+use core::f64::consts::FRAC_PI_2;
+
+/// Fractional bits of the fixed-point values (`v = n / 2^62`, `|v| < 2`).
+const Q: u32 = 62;
+
+/// An `f64` constant in Q62, rounded to nearest (`|x| < 2`; evaluated at compile time).
+const fn fixed(x: f64) -> i64 {
+    let r = x * (1u64 << Q) as f64;
+    (if r < 0.0 { r - 0.5 } else { r + 0.5 }) as i64
+}
+
+/// `⌊a·b / 2^62⌋` for `|a|, |b| < 2^62`, from 32-bit multiplies.
+#[inline]
+fn mul(a: i64, b: i64) -> i64 {
+    let (ah, al) = (a >> 32, a & 0xffff_ffff);
+    let (bh, bl) = (b >> 32, b & 0xffff_ffff);
+    // |ah|, |bh| < 2^30 and al, bl < 2^32: every partial product and `mid` fit in an i64.
+    let low = (al as u64 * bl as u64) >> 32;
+    let mid = ah * bl + al * bh + low as i64;
+    ((ah * bh) << 2) + (mid >> 30)
+}
+
+/// A non-negative `f32` below 8 in Q62 (exact for the arguments here, which are at least
+/// 2^-12: their lowest bit is at 2^-36).
+#[inline]
+fn of_f32(x: f32) -> i64 {
+    let bits = x.to_bits();
+    let e = ((bits >> 23) & 0xff) as i32 - 150; // x = m · 2^e
+    let m = ((bits & 0x7f_ffff) | 0x80_0000) as i64;
+    let s = e + Q as i32;
+    if s >= 0 { m << s } else { m >> -s }
+}
+
+/// The `f32` nearest a Q62 value (ties to even); 0 stays 0.
+#[inline]
+fn to_f32(v: i64) -> f32 {
+    let neg = v < 0;
+    let m = v.unsigned_abs();
+    if m == 0 {
+        return 0.0;
+    }
+    let top = 63 - m.leading_zeros(); // value in [2^(top − 62), 2^(top − 61))
+    // Keep 24 bits: shift right by top − 23 (top ≥ 23 for every value reached here).
+    let s = top.saturating_sub(23);
+    let mut q = (m >> s) as u32;
+    if s > 0 {
+        let rest = m & ((1u64 << s) - 1);
+        let half = 1u64 << (s - 1);
+        if rest > half || (rest == half && q & 1 == 1) {
+            q += 1;
+        }
+    }
+    let mut top = top as i32;
+    if q == 1 << 24 {
+        q >>= 1;
+        top += 1;
+    }
+    // q·2^(s − 62), q ∈ [2^23, 2^24): biased exponent (top − 62) + 127.
+    let biased = (top - 62 + 127) as u32;
+    f32::from_bits((u32::from(neg) << 31) | (biased << 23) | (q & 0x7f_ffff))
+}
+
+// libm's polynomial constants (k_cosf.rs, k_sinf.rs), written as libm writes them (they round
+// to the same doubles), and multiples of π/2 (cosf.rs).
+#[allow(clippy::excessive_precision)]
+const C0: i64 = fixed(-0.499999997251031003120);
+#[allow(clippy::excessive_precision)]
+const C1: i64 = fixed(0.0416666233237390631894);
+#[allow(clippy::excessive_precision)]
+const C2: i64 = fixed(-0.00138867637746099294692);
+#[allow(clippy::excessive_precision)]
+const C3: i64 = fixed(0.0000243904487962774090654);
+#[allow(clippy::excessive_precision)]
+const S1: i64 = fixed(-0.166666666416265235595);
+#[allow(clippy::excessive_precision)]
+const S2: i64 = fixed(0.0083333293858894631756);
+#[allow(clippy::excessive_precision)]
+const S3: i64 = fixed(-0.000198393348360966317347);
+#[allow(clippy::excessive_precision)]
+const S4: i64 = fixed(0.0000027183114939898219064);
+const ONE: i64 = 1 << Q;
+/// π/2, π, 3π/2, 2π as libm's doubles, in Q60 (they exceed 2) for the reduction.
+const PIO2_Q60: [i64; 4] = [
+    (FRAC_PI_2 * (1u64 << 60) as f64) as i64,
+    (2.0 * FRAC_PI_2 * (1u64 << 60) as f64) as i64,
+    (3.0 * FRAC_PI_2 * (1u64 << 60) as f64) as i64,
+    (4.0 * FRAC_PI_2 * (1u64 << 60) as f64) as i64,
+];
+
+/// libm's `k_cosf`: `((1 + z·C0) + w·C1) + (w·z)·(C2 + z·C3)`, `z = x²`, `w = z²`.
+fn k_cosf(x: i64) -> f32 {
+    let z = mul(x, x);
+    let w = mul(z, z);
+    let r = C2 + mul(z, C3);
+    to_f32(ONE + mul(z, C0) + mul(w, C1) + mul(mul(w, z), r))
+}
+
+/// libm's `k_sinf`: `(x + s·(S1 + z·S2)) + (s·w)·(S3 + z·S4)`, `z = x²`, `w = z²`, `s = z·x`.
+fn k_sinf(x: i64) -> f32 {
+    let z = mul(x, x);
+    let w = mul(z, z);
+    let r = S3 + mul(z, S4);
+    let s = mul(z, x);
+    to_f32(x + mul(s, S1 + mul(z, S2)) + mul(mul(s, w), r))
+}
+
+/// `x − k·π/2` in Q62 for `0 ≤ x < 2π` (computed in Q60, where 2π fits, then rescaled).
+#[inline]
+fn reduced(x: f32, k: usize) -> i64 {
+    // x in Q60: exact (its lowest bit is at 2^-36 or above).
+    let x60 = of_f32(x) >> 2;
+    (x60 - PIO2_Q60[k & 3]) << 2
+}
+
+/// `libm::cosf(x)` for `0 ≤ x < 2π` (other arguments: `libm::cosf` itself).
+pub fn cosf(x: f32) -> f32 {
+    let ix = x.to_bits();
+    if !(0.0..core::f32::consts::TAU).contains(&x) || ix >> 31 != 0 {
+        return libm::cosf(x);
+    }
+    if ix <= 0x3f49_0fda {
+        // x ≲ π/4
+        if ix < 0x3980_0000 {
+            return 1.0;
+        }
+        return k_cosf(of_f32(x));
+    }
+    if ix <= 0x407b_53d1 {
+        // x ≲ 5π/4
+        if ix > 0x4016_cbe3 {
+            return -k_cosf(reduced(x, 1));
+        }
+        return k_sinf(-reduced(x, 0));
+    }
+    // x < 2π ≲ 9π/4
+    if ix > 0x40af_eddf {
+        return k_cosf(reduced(x, 3));
+    }
+    k_sinf(reduced(x, 2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fixed-point product is the floor of the exact one.
+    #[test]
+    fn fixed_point_product_is_exact_floor() {
+        let mut rng = crate::Rng::from_seed(3);
+        for _ in 0..100_000 {
+            let a = (rng.next_u64() >> 2) as i64 * if rng.uniform() < 0.5 { -1 } else { 1 };
+            let b = (rng.next_u64() >> 2) as i64 * if rng.uniform() < 0.5 { -1 } else { 1 };
+            let exact = ((a as i128 * b as i128) >> Q) as i64;
+            assert_eq!(mul(a, b), exact, "{a} {b}");
+        }
+    }
+
+    /// Every argument `Rng::normal` can give the cosine: `τ·k/2^24`, `k < 2^24`.
+    #[test]
+    fn equals_libm_on_every_argument_of_the_normals() {
+        let mut mismatches = 0u32;
+        for k in 0..1u32 << 24 {
+            let u = k as f32 * (1.0 / 16_777_216.0);
+            let x = core::f32::consts::TAU * u;
+            if cosf(x).to_bits() != libm::cosf(x).to_bits() {
+                mismatches += 1;
+            }
+        }
+        assert_eq!(mismatches, 0);
+    }
+}
