@@ -2,8 +2,9 @@
 //!
 //! Every random choice in zerodrive flows from one [`Rng`], a PCG-32 stream (`rand_pcg`), so the
 //! same seed gives the same bits on every platform. Normal variates use the Box–Muller transform
-//! computed with `libm` (no `std`); each call consumes exactly two 32-bit outputs, so how many
-//! numbers a step draws never depends on their values.
+//! computed with `libm` (no `std`) — on Arm its cosine in fixed point ([`crate::soft_cos`], the
+//! same bits on every argument it can get, checked exhaustively); each call consumes exactly two
+//! 32-bit outputs, so how many numbers a step draws never depends on their values.
 
 use core::convert::Infallible;
 
