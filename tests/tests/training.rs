@@ -207,6 +207,41 @@ fn resume_equals_uninterrupted_and_export_round_trips() {
     }
 }
 
+/// `--init`: the run starts from the given network (its first snapshot is that network, and it
+/// learns from there); a missing file is refused, naming it.
+#[test]
+fn warm_start_begins_at_the_given_network() {
+    let dir = scratch("warm");
+    std::fs::create_dir_all(&dir).unwrap();
+    let start = zerodrive_core::network::NetworkWeights::initialised(9);
+    let file = dir.join("start.safetensors");
+    let features = weights_io::recorded_features(&GenerativeModel::paper(Case::Exit), 1, 7000);
+    let calib = weights_io::calibrate(&start, &features);
+    std::fs::write(&file, weights_io::to_safetensors(&start, &calib).unwrap()).unwrap();
+    let run = dir.join("run");
+    let warm = TrainOptions {
+        init: Some(file.display().to_string()),
+        ..tiny(120)
+    };
+    let out = training::run(&warm, &run, 1, false, false).unwrap();
+    let (first, _) = weights_io::read(&select::snapshot_path(&run, 0)).unwrap();
+    assert_eq!(first, start, "the first snapshot is the initial network");
+    assert!(out.state.minibatches > 0);
+    assert_ne!(out.weights, start, "it trained from there");
+    // The same options without --init start elsewhere.
+    let cold = training::run(&tiny(0), &dir.join("cold"), 1, false, false).unwrap();
+    assert_ne!(cold.weights, start);
+    let missing = TrainOptions {
+        init: Some(dir.join("nope.safetensors").display().to_string()),
+        ..tiny(10)
+    };
+    let e = training::run(&missing, &dir.join("bad"), 1, false, false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nope.safetensors"), "{e}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 #[test]
 fn bad_options_and_checkpoints_are_refused() {
     let dir = scratch("bad");

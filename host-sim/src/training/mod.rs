@@ -95,6 +95,12 @@ pub struct TrainOptions {
     /// The model preset (`authors` or `paper-text`); runs from before presets are `paper-text`.
     #[serde(default = "paper_text")]
     pub model: String,
+    /// The initial network: `None`, Glorot initialisation from `seed`; `Some(file)`, a weights
+    /// file — a *warm start* from, e.g., a snapshot an earlier run left in its folder. Only the
+    /// network carries over: the replay memory and the optimiser's momentum start empty, so a
+    /// warm start is not the earlier run continued (that is `--resume`, from its checkpoint).
+    #[serde(default)]
+    pub init: Option<String>,
 }
 
 fn paper_text() -> String {
@@ -120,6 +126,7 @@ impl TrainOptions {
             eval_beliefs: vec!["omniscient".into(), "pf".into()],
             checkpoint_every: 5_000,
             model: paper_text(),
+            init: None,
         }
     }
 
@@ -347,7 +354,10 @@ pub fn run(
             )
             .into());
         }
-        let init = NetworkWeights::initialised(opts.seed);
+        let init = match &opts.init {
+            Some(file) => weights_io::read(Path::new(file))?.0,
+            None => NetworkWeights::initialised(opts.seed),
+        };
         let state = RunState {
             options: opts.clone(),
             samples: 0,

@@ -54,6 +54,11 @@ pub struct Args {
     /// Model preset of self-play and the evaluations.
     #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
+    /// Warm start: the initial network from this weights file (e.g. a run's
+    /// network-<samples>.safetensors snapshot) instead of a fresh initialisation. The replay
+    /// memory and the optimiser's momentum start empty.
+    #[arg(long)]
+    pub init: Option<PathBuf>,
 }
 
 /// Runs `zerodrive train`.
@@ -77,6 +82,7 @@ pub fn run(a: Args) -> Result<()> {
             .collect(),
         checkpoint_every: a.checkpoint_every,
         model: Preset::from(a.model).name().to_string(),
+        init: a.init.map(|p| p.display().to_string()),
         ..TrainOptions::paper(case)
     };
     let workers = a
