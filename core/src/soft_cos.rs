@@ -34,14 +34,14 @@ fn mul(a: i64, b: i64) -> i64 {
     ((ah * bh) << 2) + (mid >> 30)
 }
 
-/// A non-negative `f32` below 8 in Q62 (exact for the arguments here, which are at least
-/// 2^-12: their lowest bit is at 2^-36).
+/// A non-negative `f32` in fixed point with `frac` fractional bits; `x·2^frac < 2^63` (below 2
+/// in Q62, below 8 in Q60). Exact for the arguments here, whose lowest bit is at 2^-36 or above.
 #[inline]
-fn of_f32(x: f32) -> i64 {
+fn of_f32(x: f32, frac: u32) -> i64 {
     let bits = x.to_bits();
     let e = ((bits >> 23) & 0xff) as i32 - 150; // x = m · 2^e
     let m = ((bits & 0x7f_ffff) | 0x80_0000) as i64;
-    let s = e + Q as i32;
+    let s = e + frac as i32;
     if s >= 0 { m << s } else { m >> -s }
 }
 
@@ -121,9 +121,8 @@ fn k_sinf(x: i64) -> f32 {
 /// `x − k·π/2` in Q62 for `0 ≤ x < 2π` (computed in Q60, where 2π fits, then rescaled).
 #[inline]
 fn reduced(x: f32, k: usize) -> i64 {
-    // x in Q60: exact (its lowest bit is at 2^-36 or above).
-    let x60 = of_f32(x) >> 2;
-    (x60 - PIO2_Q60[k & 3]) << 2
+    // |x − k·π/2| < π/4 fits Q62 again.
+    (of_f32(x, 60) - PIO2_Q60[k & 3]) << 2
 }
 
 /// `libm::cosf(x)` for `0 ≤ x < 2π` (other arguments: `libm::cosf` itself).
@@ -137,7 +136,7 @@ pub fn cosf(x: f32) -> f32 {
         if ix < 0x3980_0000 {
             return 1.0;
         }
-        return k_cosf(of_f32(x));
+        return k_cosf(of_f32(x, Q));
     }
     if ix <= 0x407b_53d1 {
         // x ≲ 5π/4
