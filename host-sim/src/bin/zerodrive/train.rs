@@ -55,7 +55,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
     /// Warm start: the initial network from this weights file (e.g. a run's
-    /// network-<samples>.safetensors snapshot) instead of a fresh initialisation. The replay
+    /// `network-<samples>.safetensors` snapshot) instead of a fresh initialisation. The replay
     /// memory and the optimiser's momentum start empty.
     #[arg(long)]
     pub init: Option<PathBuf>,
