@@ -63,7 +63,7 @@ impl Rng {
     pub fn normal(&mut self) -> f32 {
         let u1 = self.uniform_open0();
         let u2 = self.uniform();
-        libm::sqrtf(-2.0 * libm::logf(u1)) * cos_of_turn(core::f32::consts::TAU * u2)
+        libm::sqrtf(-2.0 * libm::logf(u1)) * box_muller_cos(core::f32::consts::TAU * u2)
     }
 
     /// A Gamma(shape, 1) variate (Marsaglia–Tsang; shapes below 1 by the `U^(1/shape)` boost),
@@ -100,7 +100,7 @@ impl Rng {
 /// `f64` arithmetic ([`crate::soft_cos`]; the Cortex-M4F has no double-precision FPU), elsewhere
 /// `libm` itself.
 #[inline]
-fn cos_of_turn(x: f32) -> f32 {
+fn box_muller_cos(x: f32) -> f32 {
     #[cfg(target_arch = "arm")]
     {
         crate::soft_cos::cosf(x)

@@ -12,6 +12,10 @@
 //! the 2^24 arguments `τ·u` that [`crate::Rng::uniform`] can give and requires the same bits as
 //! `libm::cosf` for each. Any other argument goes to `libm::cosf` itself.
 
+// libm's constants are written as libm writes them (more digits than an f64 holds; they round to
+// the same doubles).
+#![allow(clippy::excessive_precision)]
+
 use core::f64::consts::FRAC_PI_2;
 
 /// Fractional bits of the fixed-point values (`v = n / 2^62`, `|v| < 2`).
@@ -74,23 +78,14 @@ fn to_f32(v: i64) -> f32 {
     f32::from_bits((u32::from(neg) << 31) | (biased << 23) | (q & 0x7f_ffff))
 }
 
-// libm's polynomial constants (k_cosf.rs, k_sinf.rs), written as libm writes them (they round
-// to the same doubles), and multiples of π/2 (cosf.rs).
-#[allow(clippy::excessive_precision)]
+// libm's polynomial constants (k_cosf.rs, k_sinf.rs) and multiples of π/2 (cosf.rs).
 const C0: i64 = fixed(-0.499999997251031003120);
-#[allow(clippy::excessive_precision)]
 const C1: i64 = fixed(0.0416666233237390631894);
-#[allow(clippy::excessive_precision)]
 const C2: i64 = fixed(-0.00138867637746099294692);
-#[allow(clippy::excessive_precision)]
 const C3: i64 = fixed(0.0000243904487962774090654);
-#[allow(clippy::excessive_precision)]
 const S1: i64 = fixed(-0.166666666416265235595);
-#[allow(clippy::excessive_precision)]
 const S2: i64 = fixed(0.0083333293858894631756);
-#[allow(clippy::excessive_precision)]
 const S3: i64 = fixed(-0.000198393348360966317347);
-#[allow(clippy::excessive_precision)]
 const S4: i64 = fixed(0.0000027183114939898219064);
 const ONE: i64 = 1 << Q;
 /// π/2, π, 3π/2, 2π as libm's doubles, in Q60 (they exceed 2) for the reduction.

@@ -4,15 +4,15 @@
 //! Layout for speed, not for different numbers (the integers are exactly those of the plain
 //! formula `round(M·(bias + Σ w·(x − z_in)))`, rounded half away from zero):
 //! - **inputs at the zero point are skipped.** A layer multiplies `x − z_in`, which is 0 for
-//!   every input that is real 0 — after a ReLU most of them (measured on recorded exit scenes:
-//!   about three quarters of slot1's outputs) — so the accumulators are built input by input
+//!   every input that is real 0 — after a ReLU most of them — so the accumulators are built
+//!   input by input
 //!   (column-major), and an input at zero costs one test instead of a multiply-accumulate per
 //!   output channel. The integer sums are exact, so neither the order nor the skipping changes
 //!   a bit;
 //! - the output channels are taken eight at a time ([`LANES`]), so that a block's accumulators
 //!   stay in registers while the inputs stream past, and the int8 weight values (−127…127) of
 //!   two neighbouring channels for one input are one [`Pair`]: on Arm one word, whose 16-bit
-//!   halves the Cortex-M4 multiplies by the input with `smlabb` / `smlatb` (two
+//!   halves the Cortex-M4 multiplies by the input with `smlabb` / `smlabt` (two
 //!   multiply-accumulates per load); elsewhere `[i16; 2]`, so a block is an `i16` vector that
 //!   x86-64 multiplies lane-wise;
 //! - biases are bounded ([`super::quantize::BIAS_LIMIT`]) so that the accumulator cannot overflow
@@ -260,7 +260,7 @@ fn multiply_accumulate(sums: &mut [i32; LANES], column: &[Pair; LANE_PAIRS], e: 
     let d = e as u16 as i16 as i32;
     #[cfg(target_arch = "arm")]
     for (two, &w) in sums.chunks_exact_mut(2).zip(column) {
-        // The low half and the high half times the input: `smlabb` + `smlatb`.
+        // The low half and the high half times the input: `smlabb` + `smlabt`.
         two[0] += (w as i16 as i32) * d;
         two[1] += ((w as i32) >> 16) * d;
     }
