@@ -5,7 +5,8 @@
 # weights/exit.safetensors, which `zerodrive export` copied from the snapshot named in
 # results/training/exit/selection.json (same f32 weights). The `authors` preset's figures
 # (results/training/authors-*, whose chosen snapshots are committed, and results/authors/) go
-# to <out>/authors/.
+# to <out>/authors/; its exit network is the warm-started run's (authors-exit-warm, which began
+# at the 140 100-sample network of authors-exit), so its training charts are that run's.
 #   scripts/figures.sh [out]   # default docs/figures
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,4 +20,4 @@ chosen=$(sed -n 's/^ *"chosen": *\([0-9]*\).*/\1/p' results/training/exit/select
 cp weights/exit.safetensors "$tmp/exit/network-$chosen.safetensors"
 target/release/zerodrive figures --run results/training/continuous --run "$tmp/exit" --out "$out"
 target/release/zerodrive figures --run results/training/authors-continuous \
-  --run results/training/authors-exit --results results/authors --out "$out/authors"
+  --run results/training/authors-exit-warm --results results/authors --out "$out/authors"

@@ -601,7 +601,16 @@ pub fn make_figures(runs: &[PathBuf], results: &Path, out: &Path) -> Result<Vec<
                     None => (run.join("network.safetensors"), summary.samples),
                 };
                 let (w, _) = crate::weights_io::read(&weights)?;
-                let title = title(&format!("learned V on an empty road ({samples} samples)"));
+                // A warm-started run's samples count from its start, not from its initial
+                // network's (`train --init`): the title says so.
+                let warm = if summary.options.init.is_some() {
+                    " after a warm start"
+                } else {
+                    ""
+                };
+                let title = title(&format!(
+                    "learned V on an empty road ({samples} samples{warm})"
+                ));
                 let svg = out.join("exit-value-map.svg");
                 value_map(
                     SVGBackend::new(&svg, (1200, 420)).into_drawing_area(),

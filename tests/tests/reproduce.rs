@@ -121,11 +121,12 @@ fn authors_results_reproduce() {
         AgentOptions::default(),
         20,
     );
-    let weights =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../weights/authors/exit.safetensors");
+    // The first `authors` exit network (shipped until session 10) from its committed snapshot.
+    let weights = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../results/training/authors-exit/network-140100.safetensors");
     rerun_on(
         Preset::Authors,
-        "authors/mcts-nn-exit-omniscient-i8-n2000.json",
+        "authors/first-exit-network/mcts-nn-exit-omniscient-i8-n2000.json",
         Case::Exit,
         AgentKind::MctsNn,
         AgentOptions {

@@ -729,7 +729,7 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u6
         source_commit: summary.source_commit.clone(),
         command: format!(
             "zerodrive train --case {} --model {} --out {} --samples {} --seed {} --iterations {} \
-             --eval-every {} --eval-episodes {} --eval-beliefs {}{}",
+             --eval-every {} --eval-episodes {} --eval-beliefs {}{}{}",
             o.case,
             // Always named: the default changed once (to `authors`, session 8).
             o.model,
@@ -740,6 +740,11 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u6
             o.eval_every,
             o.eval_episodes,
             o.eval_beliefs.join(","),
+            // A warm start names the network it began from (that file's own manifest entry, or
+            // its run's README, says how it was made).
+            o.init
+                .as_ref()
+                .map_or(String::new(), |f| format!(" --init {f}")),
             export_commands(run_dir, weights_dir, snapshot, selection.as_ref()),
         ),
         evaluation: Some(evaluation),
