@@ -8,10 +8,14 @@
 # the measurement). Prints the functions by share of samples.
 # Installs gdb-multiarch with apt-get if it is missing. Run scripts/target-m4.sh first.
 #
-# Usage: scripts/profile-m4.sh [samples]   (default 600, about a minute)
+# With --lines, the samples are also attributed to source lines (arm-none-eabi-addr2line, the
+# innermost inlined frame), which is what finds the hot spots inside an inlined forward pass.
+#
+# Usage: scripts/profile-m4.sh [samples] [--lines]   (default 600, about a minute)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 samples=${1:-600}
+lines=${2:-}
 elf=tests/cortex-m4/target/thumbv7em-none-eabihf/release/zerodrive-cortex-m4
 if [ ! -f "$elf" ]; then
   echo "no firmware at $elf: run scripts/target-m4.sh first" >&2
@@ -33,6 +37,7 @@ port=$((20000 + RANDOM % 20000))
   for _ in $(seq "$samples"); do
     echo "continue"
     echo "info symbol \$pc"
+    echo "printf \"pc=%x\\n\", \$pc"
   done
   echo "kill"
 } > "$work/cmds.gdb"
@@ -46,7 +51,7 @@ gdb_pid=$!
 sleep 2
 # Each SIGINT stops the target; gdb prints the symbol and continues with the next command.
 for _ in $(seq $((samples + 20))); do
-  sleep 0.03
+  sleep 0.01
   kill -INT "$gdb_pid" 2> /dev/null || break
 done
 wait "$gdb_pid" 2> /dev/null || true
@@ -57,3 +62,20 @@ grep " in section " "$work/gdb.log" \
   | sort | uniq -c | sort -rn \
   | awk -v n="$got" '{ c = $1; $1 = ""; printf "%5.1f %%  %s\n", 100 * c / n, substr($0, 2) }' \
   | head -30
+if [ "$lines" = --lines ]; then
+  echo
+  echo "by source line (the innermost inlined frame in this repository's code):"
+  root=$(pwd)
+  sed -n 's/^pc=\([0-9a-f]*\)$/0x\1/p' "$work/gdb.log" > "$work/pcs"
+  # -a prints each address before its chain of inlined frames (innermost first): keep the first
+  # frame under the repository, or the innermost one if none is.
+  arm-none-eabi-addr2line -a -i -e "$elf" < "$work/pcs" \
+    | awk -v root="$root/" '
+        /^0x/ { if (pc != "") print pick; pc = $0; pick = ""; first = ""; next }
+        { if (first == "") { first = $0; pick = $0 } if (!found[pc] && index($0, root) == 1) { pick = $0; found[pc] = 1 } }
+        END { if (pc != "") print pick }' \
+    | sed -E "s#^$root/##; s/ \(discriminator [0-9]+\)//" \
+    | sort | uniq -c | sort -rn \
+    | awk -v n="$got" '{ printf "%5.1f %%  %s\n", 100 * $1 / n, $2 }' \
+    | head -40
+fi

@@ -28,7 +28,24 @@ pub struct Leader {
 pub fn desired_gap(driver: &DriverParams, v: f32, v_lead: f32) -> f32 {
     let dv = v - v_lead;
     let dynamic = v * driver.t_set + v * dv / (2.0 * libm::sqrtf(driver.a * driver.b));
-    driver.d0 + dynamic.max(0.0)
+    driver.d0 + at_least(dynamic, 0.0)
+}
+
+/// `f32::max(x, floor)`. On Arm written out as libm's `fmax` computes it (NaN gives `floor`):
+/// there `f32::max` is a call to `fmaxf` (the Cortex-M4F's FPU has no max instruction before
+/// Armv8), and the IDM runs a few hundred times per step of `G`. Elsewhere `f32::max`, which
+/// is one instruction or two. The same value for every input (the sign of a zero result aside,
+/// which no caller here can produce: `floor` is `0` or positive, and `d0 + ±0` is the same).
+#[inline(always)]
+fn at_least(x: f32, floor: f32) -> f32 {
+    #[cfg(target_arch = "arm")]
+    {
+        if x.is_nan() || x < floor { floor } else { x }
+    }
+    #[cfg(not(target_arch = "arm"))]
+    {
+        x.max(floor)
+    }
 }
 
 /// IDM acceleration `v̇_IDM`, Eq. (8). With no leader the interaction term is 0.
@@ -37,7 +54,7 @@ pub fn acceleration(driver: &DriverParams, v: f32, leader: Option<Leader>) -> f3
     let free = 1.0 - ratio * ratio * ratio * ratio;
     let interaction = match leader {
         Some(l) => {
-            let s = desired_gap(driver, v, l.v) / l.gap.max(MIN_GAP);
+            let s = desired_gap(driver, v, l.v) / at_least(l.gap, MIN_GAP);
             s * s
         }
         None => 0.0,

@@ -138,24 +138,30 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
         live
     }
 
-    /// `bias + Σ w·(x − z_in)` per output channel, from the live inputs ([`Self::live`]):
-    /// within ±2^31 by the bias bound, no saturation. Block by block, the live inputs' columns
-    /// are multiplied in.
-    #[inline]
-    fn accumulate(&self, live: &[u32]) -> [i32; OUT] {
-        let mut acc = self.bias;
-        for (block, out) in self.weight.iter().zip(acc.chunks_mut(LANES)) {
-            let mut sums = [0i32; LANES];
-            for &e in live {
-                // Masked to the power-of-two column count (an index is below IN anyway): the
-                // indexing needs no bounds check.
-                let column = &block[(e >> 16) as usize & (COLS - 1)];
-                multiply_accumulate(&mut sums, column, e);
-            }
-            for (a, s) in out.iter_mut().zip(sums) {
-                *a += s;
+    /// `bias + Σ w·(x − z_in)` of every output channel from the live inputs ([`Self::live`]),
+    /// handed to `out(c, acc)` block by block while the block's sums are still in registers —
+    /// so that what follows (the requantisation, the max-pool) reads no accumulator array back
+    /// from memory ([`block_sums`], then the bias: by the bias bound within ±2^31, no
+    /// saturation; the integers are exact, so the order changes no bit).
+    #[inline(always)]
+    fn for_each_accumulator(&self, live: &[u32], mut out: impl FnMut(usize, i32)) {
+        for (b, (block, biases)) in self.weight.iter().zip(self.bias.chunks(LANES)).enumerate() {
+            let sums = block_sums(block, live);
+            for (l, (&bias, &s)) in biases.iter().zip(&sums).enumerate() {
+                out(LANES * b + l, bias + s);
             }
         }
+    }
+
+    /// The accumulators of [`Self::for_each_accumulator`] as an array.
+    #[inline]
+    fn accumulate(&self, live: &[u32]) -> [i32; OUT] {
+        let mut acc = [0i32; OUT];
+        self.for_each_accumulator(live, |c, a| {
+            if let Some(slot) = acc.get_mut(c) {
+                *slot = a;
+            }
+        });
         acc
     }
 
@@ -196,16 +202,36 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
         z_out: i32,
         next: &QDense<NEXT_OUT, OUT, NEXT_BLOCKS, NEXT_COLS>,
     ) -> Live<OUT> {
-        let acc = self.accumulate(live);
         let mut out = Live::new();
-        for (c, &a) in acc.iter().enumerate() {
+        self.relu_live_into(live, z_out, next, &mut out);
+        out
+    }
+
+    /// [`Self::relu_live`] into `out` (cleared first): a list the caller reuses is not copied
+    /// out of a return value on every call.
+    #[inline]
+    fn relu_live_into<const NEXT_OUT: usize, const NEXT_BLOCKS: usize, const NEXT_COLS: usize>(
+        &self,
+        live: &[u32],
+        z_out: i32,
+        next: &QDense<NEXT_OUT, OUT, NEXT_BLOCKS, NEXT_COLS>,
+        out: &mut Live<OUT>,
+    ) {
+        out.clear();
+        // A channel at or below its floor outputs the zero point `z_out`, which is `next`'s
+        // input zero point whenever the two layers share the activation point (every network
+        // `from_f32` builds): then it is not live, and is passed over without a requantisation.
+        let floor_is_dead = z_out.clamp(-128, 127) == next.input_zero;
+        self.for_each_accumulator(live, |c, a| {
+            if floor_is_dead && self.relu_floor.get(c).is_some_and(|&f| a <= f) {
+                return;
+            }
             let d = (self.requantize(c, a, z_out, true) as i32 - next.input_zero) as i16;
             if d != 0 {
                 // Room for every output.
                 let _ = out.push(live_entry(c, d));
             }
-        }
-        out
+        });
     }
 
     /// int8 → f32 (a head): `acc·s_in·s_w[c]`.
@@ -232,10 +258,10 @@ fn live_entry(i: usize, d: i16) -> u32 {
     ((i as u32) << 16) | d as u16 as u32
 }
 
-/// Two int8 weight values as one operand: on Arm a word whose signed 16-bit halves are the two
-/// values (low = the even channel), read with one load by two 16-bit multiply-accumulates.
+/// Two int8 weight values as one operand: on Arm the word `lo + 2^24·hi` ([`pack`]), which one
+/// `smlal` multiplies by an input into a 64-bit sum of both channels at once ([`block_sums`]).
 #[cfg(target_arch = "arm")]
-pub type Pair = u32;
+pub type Pair = i32;
 /// Two int8 weight values as one operand: elsewhere two `i16`s, so that a block is a plain
 /// `i16` vector that x86-64 multiplies many lanes at a time.
 #[cfg(not(target_arch = "arm"))]
@@ -245,7 +271,7 @@ pub type Pair = [i16; 2];
 pub const fn pair(lo: i16, hi: i16) -> Pair {
     #[cfg(target_arch = "arm")]
     {
-        (lo as u16 as u32) | ((hi as u16 as u32) << 16)
+        pack(lo, hi)
     }
     #[cfg(not(target_arch = "arm"))]
     {
@@ -253,20 +279,55 @@ pub const fn pair(lo: i16, hi: i16) -> Pair {
     }
 }
 
-/// `sums[l] += w[l]·d` for one input's column of a block, `d` the low half of the live entry
-/// `e` (at most 127·255 per term: exact).
+/// Two weight values (−127…127) as `lo + 2^24·hi`, which fits an `i32`. A sum of such words
+/// times inputs (|d| ≤ 255), over at most [`MAX_LAYER_INPUTS`] inputs, is `L + 2^24·H` with
+/// |L| ≤ 128·127·255 < 2^23: [`unpack`] recovers both channels' sums exactly.
+pub const fn pack(lo: i16, hi: i16) -> i32 {
+    lo as i32 + ((hi as i32) << 24)
+}
+
+/// `(L, H)` of a packed 64-bit sum `L + 2^24·H` with |L| < 2^23 ([`pack`]): `L` is the sign
+/// extension of the low 24 bits, and `H` the sum over 2^24 rounded to the nearest integer
+/// (`L/2^24` is within ±½).
+pub const fn unpack(sum: i64) -> (i32, i32) {
+    let lo = ((sum as i32) << 8) >> 8;
+    (lo, ((sum + (1 << 23)) >> 24) as i32)
+}
+
+/// `Σ w[l]·d` of one block's lanes over the live inputs (at most 127·255 per term: exact), `d`
+/// the low half of a live entry ([`live_entry`]), the column its high half, masked to the
+/// power-of-two column count (an index is below `IN` anyway) so that the indexing needs no
+/// bounds check.
 #[inline(always)]
-fn multiply_accumulate(sums: &mut [i32; LANES], column: &[Pair; LANE_PAIRS], e: u32) {
-    let d = e as u16 as i16 as i32;
+fn block_sums<const COLS: usize>(block: &[[Pair; LANE_PAIRS]; COLS], live: &[u32]) -> [i32; LANES] {
     #[cfg(target_arch = "arm")]
-    for (two, &w) in sums.chunks_exact_mut(2).zip(column) {
-        // The low half and the high half times the input: `smlabb` + `smlabt`.
-        two[0] += (w as i16 as i32) * d;
-        two[1] += ((w as i32) >> 16) * d;
+    {
+        // Two channels per 64-bit sum: one `smlal` per weight word, half the multiplies.
+        let mut packed = [0i64; LANE_PAIRS];
+        for &e in live {
+            let column = &block[(e >> 16) as usize & (COLS - 1)];
+            let d = e as u16 as i16 as i64;
+            for (s, &w) in packed.iter_mut().zip(column) {
+                *s += w as i64 * d;
+            }
+        }
+        let mut sums = [0i32; LANES];
+        for (two, &s) in sums.chunks_exact_mut(2).zip(&packed) {
+            (two[0], two[1]) = unpack(s);
+        }
+        sums
     }
     #[cfg(not(target_arch = "arm"))]
-    for (s, &w) in sums.iter_mut().zip(column.as_flattened()) {
-        *s += w as i32 * d;
+    {
+        let mut sums = [0i32; LANES];
+        for &e in live {
+            let column = &block[(e >> 16) as usize & (COLS - 1)];
+            let d = e as u16 as i16 as i32;
+            for (s, &w) in sums.iter_mut().zip(column.as_flattened()) {
+                *s += w as i32 * d;
+            }
+        }
+        sums
     }
 }
 
@@ -326,10 +387,12 @@ impl QuantizedNetwork {
         let padding = (filled < SLOTS).then_some(&EMPTY_SLOT);
         let slots = f.slots[..filled].iter().chain(padding);
         // Each layer hands the next only its outputs away from the zero point.
-        let slot_input = |slot: &[f32; SLOT_FEATURES]| {
+        // One list of slot1's live outputs, refilled for every slot.
+        let mut h1 = Live::new();
+        let slot_input = |slot: &[f32; SLOT_FEATURES], h1: &mut Live<SLOT_WIDTH>| {
             let x = slot.map(|v| quantize_activation(v, a[0]));
             self.slot1
-                .relu_live(&self.slot1.live(&x), a[1].zero_point, &self.slot2)
+                .relu_live_into(&self.slot1.live(&x), a[1].zero_point, &self.slot2, h1);
         };
         let mut x = [i8::MIN; DENSE1_IN];
         let pooled = &mut x[..SLOT_WIDTH];
@@ -342,10 +405,12 @@ impl QuantizedNetwork {
             // takes the plain path below.
             let mut most = [i32::MIN; SLOT_WIDTH];
             for slot in slots {
-                let acc = self.slot2.accumulate(&slot_input(slot));
-                for (m, &v) in most.iter_mut().zip(&acc) {
-                    *m = (*m).max(v);
-                }
+                slot_input(slot, &mut h1);
+                self.slot2.for_each_accumulator(&h1, |c, v| {
+                    if let Some(m) = most.get_mut(c) {
+                        *m = (*m).max(v);
+                    }
+                });
             }
             let z2 = a[2].zero_point;
             for (c, q) in pooled.iter_mut().enumerate() {
@@ -353,7 +418,8 @@ impl QuantizedNetwork {
             }
         } else {
             for slot in slots {
-                let h2 = self.slot2.apply_live(&slot_input(slot), a[2], true);
+                slot_input(slot, &mut h1);
+                let h2 = self.slot2.apply_live(&h1, a[2], true);
                 for (p, h) in pooled.iter_mut().zip(h2) {
                     *p = (*p).max(h);
                 }

@@ -293,6 +293,46 @@ mod tests {
         assert_eq!(rounding_right_shift(-6, 2), -2);
     }
 
+    /// The Arm layout's two channels per word (`int8::pack`): a sum of packed weights times
+    /// inputs unpacks to both channels' sums exactly, at the extremes of every range — 128
+    /// inputs (the most a layer has), weights ±127, inputs ±255 — and on mixed values. Runs on
+    /// any host, so the Arm arithmetic is checked here as well as by the firmware's replay.
+    #[test]
+    fn packed_weight_pairs_unpack_to_both_sums() {
+        use int8::{pack, unpack};
+        let mut state = 0x2545_f491_u32;
+        let mut next = |m: i32| {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state % (2 * m as u32 + 1)) as i32 - m
+        };
+        let extremes = [
+            (127, 127, 255),
+            (-127, -127, 255),
+            (127, -127, -255),
+            (-127, 127, 255),
+        ];
+        for round in 0..2000 {
+            let n = if round < 4 { 128 } else { 1 + (round % 128) };
+            let (mut lo_sum, mut hi_sum, mut packed) = (0i32, 0i32, 0i64);
+            for _ in 0..n {
+                let (lo, hi, d) = match extremes.get(round) {
+                    Some(&e) => e,
+                    None => (next(127), next(127), next(255)),
+                };
+                lo_sum += lo * d;
+                hi_sum += hi * d;
+                packed += pack(lo as i16, hi as i16) as i64 * d as i64;
+            }
+            assert_eq!(
+                unpack(packed),
+                (lo_sum, hi_sum),
+                "round {round}, {n} inputs"
+            );
+        }
+    }
+
     /// A layer in column-major blocks that skips the inputs at the zero point (here with a
     /// partial block of channels) computes exactly the plain formula
     /// `clamp(requantize(sat(b + Σ w·(x − z_in))) + z_out)`.

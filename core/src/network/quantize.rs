@@ -47,9 +47,30 @@ pub fn activation_params(min: f32, max: f32) -> ActivationQuant {
 /// zero point is exact while `|round(x/s)| < 2^24`; beyond that both sums are far outside
 /// [−128, 127] and clamp alike (NaN stays NaN and casts to 0 in both). Bit-identical to the former
 /// `f64` formulation.
+///
+/// The rounding is done in integers where it can matter: for `|x/s| ≤ 1024` the truncation `t`
+/// is exact, so is the fraction `x/s − t`, and `round` (half away from zero) is `t ± 1` when the
+/// fraction reaches ±½ — one float-to-int conversion instead of `roundf`'s bit manipulation, the
+/// same integer ([`round_small`]); beyond ±1024 (and NaN) the `f32` formula, which clamps alike.
 pub fn quantize_activation(x: f32, q: ActivationQuant) -> i8 {
-    let v = libm::roundf(x / q.scale) + q.zero_point as f32;
-    v.clamp(-128.0, 127.0) as i8
+    let r = x / q.scale;
+    match round_small(r) {
+        Some(n) => (n + q.zero_point).clamp(-128, 127) as i8,
+        None => (libm::roundf(r) + q.zero_point as f32).clamp(-128.0, 127.0) as i8,
+    }
+}
+
+/// `round(r)` (half away from zero) for `|r| ≤ 1024`, else `None` (NaN included): `r − trunc(r)`
+/// is exact for a float of that size, so the comparisons with ±½ decide exactly.
+#[inline]
+fn round_small(r: f32) -> Option<i32> {
+    // NaN fails the comparison too.
+    if r.is_nan() || libm::fabsf(r) > 1024.0 {
+        return None;
+    }
+    let t = r as i32;
+    let fraction = r - t as f32;
+    Some(t + (fraction >= 0.5) as i32 - (fraction <= -0.5) as i32)
 }
 
 /// `(q − z)·s`.
@@ -246,6 +267,57 @@ pub fn quantize_layer(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The integer rounding is `roundf` exactly: every ±(k + ½) and its neighbouring floats up to
+    /// the 1024 boundary and past it, and a stride through every bit pattern (NaN, infinities and
+    /// subnormals included), for a few scales and zero points.
+    #[test]
+    fn quantize_activation_equals_the_roundf_formula() {
+        let plain = |x: f32, q: ActivationQuant| {
+            (libm::roundf(x / q.scale) + q.zero_point as f32).clamp(-128.0, 127.0) as i8
+        };
+        let quants = [
+            (1.0, 0),
+            (1.0, -128),
+            (0.37, 17),
+            (1.0 / 255.0, 127),
+            (3.0e-3, -5),
+        ]
+        .map(|(scale, zero_point)| ActivationQuant { scale, zero_point });
+        let mut checked = 0u64;
+        let mut check = |x: f32| {
+            for q in quants {
+                assert_eq!(quantize_activation(x, q), plain(x, q), "x = {x:e}, {q:?}");
+            }
+            checked += 1;
+        };
+        for k in 0..1100 {
+            let half = k as f32 + 0.5;
+            for v in [half, -half, k as f32, -(k as f32)] {
+                let b = v.to_bits();
+                for d in 0..4 {
+                    check(f32::from_bits(b.wrapping_add(d)));
+                    check(f32::from_bits(b.wrapping_sub(d)));
+                }
+            }
+        }
+        let mut bits = 0u32;
+        while let Some(next) = bits.checked_add(40_009) {
+            check(f32::from_bits(bits));
+            bits = next;
+        }
+        for x in [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1024.0,
+            -1024.0,
+            1024.5,
+        ] {
+            check(x);
+        }
+        assert!(checked > 100_000);
+    }
 
     /// M10 row 14: slices that do not fit are a typed error, not a panic, and nothing is written.
     #[test]

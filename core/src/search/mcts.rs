@@ -196,9 +196,71 @@ pub fn uct_score(q: f32, c_uct: f32, total: f32, n: f32) -> f32 {
 /// `children = |C(s,a)|` and `visits = N(s,a)` gets a new child iff `|C(s,a)| ≤ k·N(s,a)^α`.
 #[inline]
 pub fn progressive_widening_allows(children: usize, visits: u16, config: &SearchConfig) -> bool {
-    children as f32
-        <= config.progressive_widening_k
-            * libm::powf(visits as f32, config.progressive_widening_alpha)
+    children as f32 <= progressive_widening_bound(visits, config)
+}
+
+/// `k·N(s,a)^α`, the right-hand side of [`progressive_widening_allows`].
+#[inline]
+fn progressive_widening_bound(visits: u16, config: &SearchConfig) -> f32 {
+    config.progressive_widening_k * libm::powf(visits as f32, config.progressive_widening_alpha)
+}
+
+/// Child counts [`Widening`] tabulates; a larger count takes the formula.
+const WIDENING_TABLE: usize = 32;
+
+/// [`progressive_widening_allows`] for one search without a `powf` per call: for each child
+/// count `c`, the fewest visits at which `c` children allow another, found by evaluating the
+/// bound once for every visit count the search can reach. Where the bound is non-decreasing
+/// over those counts (checked while building; otherwise the table is not used) "allowed" is
+/// monotone in the visits, so the table gives the formula's answer exactly.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Widening {
+    /// `first[c]`: the fewest visits `N ≤ max_visits` with `c ≤ k·N^α`, or `u16::MAX` if none.
+    first: [u16; WIDENING_TABLE],
+    /// The visit counts the table covers, `0..=max_visits` (below `u16::MAX`).
+    max_visits: u16,
+    /// Whether the bound was non-decreasing over them.
+    exact: bool,
+}
+
+impl Widening {
+    /// The table of `config` for visit counts up to `max_visits` (a search of n iterations
+    /// never exceeds n + 1).
+    pub(crate) fn new(config: &SearchConfig, max_visits: u16) -> Self {
+        let max_visits = max_visits.min(u16::MAX - 1);
+        let mut first = [u16::MAX; WIDENING_TABLE];
+        let (mut exact, mut previous, mut next) = (true, f32::NEG_INFINITY, 0usize);
+        for visits in 0..=max_visits {
+            let bound = progressive_widening_bound(visits, config);
+            if bound.is_nan() || bound < previous {
+                exact = false;
+                break;
+            }
+            previous = bound;
+            while let Some(f) = first.get_mut(next) {
+                if next as f32 > bound {
+                    break;
+                }
+                *f = visits;
+                next += 1;
+            }
+        }
+        Self {
+            first,
+            max_visits,
+            exact,
+        }
+    }
+
+    /// Exactly [`progressive_widening_allows`]`(children, visits, config)` for the `config` the
+    /// table was built from.
+    #[inline]
+    pub(crate) fn allows(&self, children: usize, visits: u16, config: &SearchConfig) -> bool {
+        match self.first.get(children) {
+            Some(&f) if self.exact && visits <= self.max_visits => visits >= f,
+            _ => progressive_widening_allows(children, visits, config),
+        }
+    }
 }
 
 /// Discounted return of a rollout from `state` with the problem's default policy.
@@ -365,6 +427,7 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
         problem: &P,
         evaluator: &mut E,
         config: &SearchConfig,
+        widening: &Widening,
         rng: &mut Rng,
         work: &mut WorkCounts,
     ) -> bool
@@ -404,7 +467,7 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
             };
             let n_sa = node.visits[a.index()];
             let count = self.child_count(current, a);
-            let widen = progressive_widening_allows(count, n_sa, config);
+            let widen = widening.allows(count, n_sa, config);
             path[len] = (current, a);
             len += 1;
             if widen && !self.is_full() {
@@ -497,5 +560,36 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The widening table answers as the formula for every child count and visit count, inside
+    /// the visits it covers and beyond them, for the paper's parameters and others.
+    #[test]
+    fn widening_table_equals_the_formula() {
+        for (k, alpha) in [(1.0, 0.3), (2.5, 0.5), (0.3, 0.9), (7.0, 0.05), (1.0, 0.0)] {
+            let config = SearchConfig {
+                progressive_widening_k: k,
+                progressive_widening_alpha: alpha,
+                ..SearchConfig::MCTS_NN
+            };
+            for max_visits in [0u16, 1, 37, 2001] {
+                let table = Widening::new(&config, max_visits);
+                assert!(table.exact, "k {k}, α {alpha}: the bound is increasing");
+                for children in 0..WIDENING_TABLE + 8 {
+                    for visits in 0..=2600u16 {
+                        assert_eq!(
+                            table.allows(children, visits, &config),
+                            progressive_widening_allows(children, visits, &config),
+                            "k {k}, α {alpha}, table to {max_visits}: {children} children, {visits} visits"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

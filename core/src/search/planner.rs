@@ -18,7 +18,7 @@ use crate::policy::{LaneChangeRule, rule_based_action};
 use crate::rng::Rng;
 use crate::scene::{Drivers, Scene};
 
-use super::mcts::{SearchConfig, Selection, WorkCounts};
+use super::mcts::{SearchConfig, Selection, Widening, WorkCounts};
 use super::tree::{Node, NodeState, SearchState, Tree};
 use super::{Evaluator, Problem};
 
@@ -435,8 +435,11 @@ where
         return Err(Error::TerminalState);
     }
     let (mut iterations, mut arena_full, mut stop) = (0u32, tree.is_full(), StopReason::Iterations);
+    // No visit count exceeds the iterations plus the root's own visit.
+    let max_visits = u16::try_from(budget.max_iterations().saturating_add(1)).unwrap_or(u16::MAX);
+    let widening = Widening::new(config, max_visits);
     while iterations < budget.max_iterations() {
-        tree.iterate(problem, evaluator, config, rng, &mut work);
+        tree.iterate(problem, evaluator, config, &widening, rng, &mut work);
         iterations += 1;
         arena_full |= tree.is_full();
         if budget.deadline().is_some_and(|d| clock.now() >= d) {

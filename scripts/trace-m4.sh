@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Exact instruction counts of one call on the Cortex-M4F, by source line: the firmware that
+# scripts/target-m4.sh built (tests/cortex-m4, exact nodes) runs under QEMU (the same machine and
+# -icount as there), gdb stops at the first call of the function after the firmware's probe of
+# it, single-steps the call to its return and records every program counter; each counter is
+# then attributed to the innermost inlined frame in this repository's code
+# (arm-none-eabi-addr2line -i). Unlike scripts/profile-m4.sh, which samples (and QEMU stops only
+# at translation-block boundaries), this counts every instruction of that one call (the total is
+# the firmware's own count of it, less the probe loop's overhead), in a few minutes of host time.
+#
+#   scripts/trace-m4.sh forward   # one int8 forward pass, 20 cars (the firmware's probe)
+#   scripts/trace-m4.sh g-step    # one step of the generative model, 20 cars (step_rest)
+#
+# Prints the lines by instructions, and the instruction mnemonics by count. Installs
+# gdb-multiarch with apt-get if it is missing. Run scripts/target-m4.sh first.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+elf=tests/cortex-m4/target/thumbv7em-none-eabihf/release/zerodrive-cortex-m4
+main=tests/cortex-m4/src/main.rs
+case "${1:-}" in
+  forward) symbol="QuantizedNetwork7forward17h"; marker="One int8 forward pass on the densest scene" ;;
+  g-step) symbol="GenerativeModel9step_rest17h"; marker="let g0 = counter.now();" ;;
+  *) echo "usage: scripts/trace-m4.sh forward|g-step" >&2; exit 2 ;;
+esac
+if [ ! -f "$elf" ]; then
+  echo "no firmware at $elf: run scripts/target-m4.sh first" >&2
+  exit 2
+fi
+if ! command -v gdb-multiarch > /dev/null; then
+  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends gdb-multiarch > /dev/null
+fi
+address=$(arm-none-eabi-nm "$elf" | grep "$symbol" | grep -v closure | awk '{print $1}' | head -1)
+line=$(grep -nF "$marker" "$main" | head -1 | cut -d: -f1)
+[ -n "$address" ] && [ -n "$line" ] || { echo "cannot find $symbol or the probe in $main" >&2; exit 2; }
+work=$(mktemp -d)
+trap 'pkill -P $$ 2> /dev/null || true; rm -rf "$work"' EXIT
+port=$((20000 + RANDOM % 20000))
+cat > "$work/trace.py" <<PY
+import gdb
+gdb.execute("set pagination off")
+gdb.execute("target remote :$port")
+gdb.execute("break main.rs:$line")
+gdb.execute("continue")
+gdb.execute("delete")
+gdb.execute("break *0x$address")
+gdb.execute("continue")
+gdb.execute("delete")
+ret = int(gdb.parse_and_eval("\$lr")) & ~1
+with open("$work/pcs", "w") as out:
+    for _ in range(2_000_000):
+        pc = int(gdb.parse_and_eval("\$pc"))
+        out.write("%x\n" % pc)
+        if pc == ret:
+            break
+        gdb.execute("stepi", to_string=True)
+gdb.execute("kill")
+PY
+qemu-system-arm -cpu cortex-m4 -machine mps2-an386 -nographic -monitor none -serial none \
+  -semihosting-config enable=on,target=native -icount shift=5,align=off,sleep=off \
+  -kernel "$elf" -gdb "tcp::$port" -S > "$work/qemu.log" 2>&1 &
+sleep 1
+gdb-multiarch -q -batch -x "$work/trace.py" "$elf" > "$work/gdb.log" 2>&1 || true
+# The last counter is the return address, outside the call.
+total=$(($(wc -l < "$work/pcs") - 1))
+echo "$1: $total instructions in one call (firmware $elf)"
+head -n "$total" "$work/pcs" | sort | uniq -c | awk '{print $2, $1}' > "$work/hist"
+awk '{print "0x" $1}' "$work/hist" | arm-none-eabi-addr2line -a -i -e "$elf" > "$work/lines"
+arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$work/dis"
+python3 - "$work" "$root/" "$total" <<'PY'
+import collections, re, sys
+work, root, total = sys.argv[1], sys.argv[2], int(sys.argv[3])
+count = {int(a, 16): int(n) for a, n in (l.split() for l in open(f"{work}/hist"))}
+frames, pc = {}, None
+for l in open(f"{work}/lines").read().splitlines():
+    if l.startswith("0x"):
+        pc = int(l, 16)
+        frames[pc] = []
+    elif pc is not None and l:
+        frames[pc].append(re.sub(r" \(discriminator \d+\)", "", l))
+by_line = collections.Counter()
+for pc, chain in frames.items():
+    ours = [f for f in chain if f.startswith(root)]
+    by_line[(ours or chain or ["?"])[0].replace(root, "")] += count.get(pc, 0)
+print("by source line (innermost inlined frame in this repository's code):")
+for where, n in by_line.most_common(30):
+    print(f"{n:8d} {100 * n / total:5.1f} %  {where}")
+mnemonic = {}
+for l in open(f"{work}/dis"):
+    m = re.match(r"\s+([0-9a-f]+):\s+(\S+)", l)
+    if m:
+        mnemonic[int(m.group(1), 16)] = m.group(2)
+by_op = collections.Counter()
+for pc, n in count.items():
+    by_op[mnemonic.get(pc, "?")] += n
+print("by instruction:")
+print("  ".join(f"{op} {100 * n / total:.1f} %" for op, n in by_op.most_common(14)))
+PY
