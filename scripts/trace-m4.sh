@@ -69,6 +69,7 @@ echo "$1: $total instructions in one call (firmware $elf)"
 head -n "$total" "$work/pcs" | sort | uniq -c | awk '{print $2, $1}' > "$work/hist"
 awk '{print "0x" $1}' "$work/hist" | arm-none-eabi-addr2line -a -i -e "$elf" > "$work/lines"
 arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$work/dis"
+arm-none-eabi-nm -C "$elf" > "$work/syms"
 python3 - "$work" "$root/" "$total" <<'PY'
 import collections, re, sys
 work, root, total = sys.argv[1], sys.argv[2], int(sys.argv[3])
@@ -80,10 +81,32 @@ for l in open(f"{work}/lines").read().splitlines():
         frames[pc] = []
     elif pc is not None and l:
         frames[pc].append(re.sub(r" \(discriminator \d+\)", "", l))
-by_line = collections.Counter()
+# Functions the counters fall in (symbols the linker kept: what is not inlined).
+symbols = sorted(
+    (int(a, 16), name)
+    for a, kind, name in (l.split(None, 2) for l in open(f"{work}/syms") if len(l.split()) == 3)
+    if kind in "tT"
+)
+import bisect
+starts = [a for a, _ in symbols]
+by_function = collections.Counter()
+for pc, n in count.items():
+    k = bisect.bisect_right(starts, pc) - 1
+    by_function[symbols[k][1].strip() if k >= 0 else "?"] += n
+print("by function (not inlined):")
+for name, n in by_function.most_common(12):
+    print(f"{n:8d} {100 * n / total:5.1f} %  {re.sub(r'::h[0-9a-f]{16}$', '', name)}")
+by_line, by_file = collections.Counter(), collections.Counter()
 for pc, chain in frames.items():
     ours = [f for f in chain if f.startswith(root)]
     by_line[(ours or chain or ["?"])[0].replace(root, "")] += count.get(pc, 0)
+    # The innermost frame's file, whichever crate it is in (libm, compiler-builtins, core).
+    by_file[re.sub(r".*/(src/)", r"\1", (chain or ["?"])[0].rsplit(":", 1)[0], count=0)
+            if not chain or not chain[0].startswith(root)
+            else chain[0].replace(root, "").rsplit(":", 1)[0]] += count.get(pc, 0)
+print("by file (innermost frame):")
+for where, n in by_file.most_common(12):
+    print(f"{n:8d} {100 * n / total:5.1f} %  {where}")
 print("by source line (innermost inlined frame in this repository's code):")
 for where, n in by_line.most_common(30):
     print(f"{n:8d} {100 * n / total:5.1f} %  {where}")

@@ -146,9 +146,9 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
     #[inline(always)]
     fn for_each_accumulator(&self, live: &[u32], mut out: impl FnMut(usize, i32)) {
         for (b, (block, biases)) in self.weight.iter().zip(self.bias.chunks(LANES)).enumerate() {
-            let sums = block_sums(block, live);
-            for (l, (&bias, &s)) in biases.iter().zip(&sums).enumerate() {
-                out(LANES * b + l, bias + s);
+            let sums = block_sums(block, biases, live);
+            for (l, &a) in sums.iter().take(biases.len()).enumerate() {
+                out(LANES * b + l, a);
             }
         }
     }
@@ -294,15 +294,20 @@ pub const fn unpack(sum: i64) -> (i32, i32) {
     (lo, ((sum + (1 << 23)) >> 24) as i32)
 }
 
-/// `Σ w[l]·d` of one block's lanes over the live inputs (at most 127·255 per term: exact), `d`
-/// the low half of a live entry ([`live_entry`]), the column its high half, masked to the
-/// power-of-two column count (an index is below `IN` anyway) so that the indexing needs no
-/// bounds check.
+/// `bias[l] + Σ w[l]·d` of one block's lanes over the live inputs (at most 127·255 per term:
+/// exact; lanes past `biases` — a partial block — are left at the bare sum), `d` the low half
+/// of a live entry ([`live_entry`]), the column its high half, masked to the power-of-two
+/// column count (an index is below `IN` anyway) so that the indexing needs no bounds check.
 #[inline(always)]
-fn block_sums<const COLS: usize>(block: &[[Pair; LANE_PAIRS]; COLS], live: &[u32]) -> [i32; LANES] {
+fn block_sums<const COLS: usize>(
+    block: &[[Pair; LANE_PAIRS]; COLS],
+    biases: &[i32],
+    live: &[u32],
+) -> [i32; LANES] {
     #[cfg(target_arch = "arm")]
     {
-        // Two channels per 64-bit sum: one `smlal` per weight word, half the multiplies.
+        // Two channels per 64-bit sum: one `smlal` per weight word, half the multiplies; the
+        // biases (up to 2^31) cannot share the packing and are added after it.
         let mut packed = [0i64; LANE_PAIRS];
         for &e in live {
             let column = &block[(e >> 16) as usize & (COLS - 1)];
@@ -315,11 +320,17 @@ fn block_sums<const COLS: usize>(block: &[[Pair; LANE_PAIRS]; COLS], live: &[u32
         for (two, &s) in sums.chunks_exact_mut(2).zip(&packed) {
             (two[0], two[1]) = unpack(s);
         }
+        for (s, &b) in sums.iter_mut().zip(biases) {
+            *s += b;
+        }
         sums
     }
     #[cfg(not(target_arch = "arm"))]
     {
         let mut sums = [0i32; LANES];
+        for (s, &b) in sums.iter_mut().zip(biases) {
+            *s = b;
+        }
         for &e in live {
             let column = &block[(e >> 16) as usize & (COLS - 1)];
             let d = e as u16 as i16 as i32;
