@@ -11,10 +11,12 @@
 //!   a bit;
 //! - the output channels are taken eight at a time ([`LANES`]), so that a block's accumulators
 //!   stay in registers while the inputs stream past, and the int8 weight values (−127…127) of
-//!   two neighbouring channels for one input are one [`Pair`]: on Arm one word, whose 16-bit
-//!   halves the Cortex-M4 multiplies by the input with `smlabb` / `smlabt` (two
-//!   multiply-accumulates per load); elsewhere `[i16; 2]`, so a block is an `i16` vector that
-//!   x86-64 multiplies lane-wise;
+//!   two neighbouring channels for one input are one [`Pair`]: on Arm the word `lo + 2^24·hi`,
+//!   which one `smlal` multiplies by the input into a 64-bit sum of both channels ([`pack`],
+//!   [`unpack`]); elsewhere `[i16; 2]`, so a block is an `i16` vector that x86-64 multiplies
+//!   lane-wise;
+//! - a block's sums go straight to what follows — the requantisation, the max-pool over slots —
+//!   while they are in registers, and a ReLU channel at or below its floor is passed over;
 //! - biases are bounded ([`super::quantize::BIAS_LIMIT`]) so that the accumulator cannot overflow
 //!   and needs no saturation;
 //! - the requantisation shift and its rounding half are precomputed per channel
@@ -145,11 +147,25 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
     /// saturation; the integers are exact, so the order changes no bit).
     #[inline(always)]
     fn for_each_accumulator(&self, live: &[u32], mut out: impl FnMut(usize, i32)) {
+        // On Arm each block's epilogue runs while its sums are in registers; on x86-64 the
+        // blocks' loops run back to back first (criterion: the interleaved epilogue made the
+        // x86-64 pass a third slower in wall time, though not in instructions).
+        #[cfg(not(target_arch = "arm"))]
+        let mut all = [0i32; OUT];
         for (b, (block, biases)) in self.weight.iter().zip(self.bias.chunks(LANES)).enumerate() {
             let sums = block_sums(block, biases, live);
             for (l, &a) in sums.iter().take(biases.len()).enumerate() {
+                #[cfg(target_arch = "arm")]
                 out(LANES * b + l, a);
+                #[cfg(not(target_arch = "arm"))]
+                if let Some(slot) = all.get_mut(LANES * b + l) {
+                    *slot = a;
+                }
             }
+        }
+        #[cfg(not(target_arch = "arm"))]
+        for (c, &a) in all.iter().enumerate() {
+            out(c, a);
         }
     }
 
@@ -251,8 +267,8 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
 /// point and contribute nothing. One word per input, [`live_entry`].
 type Live<const N: usize> = heapless::Vec<u32, N>;
 
-/// Input `i` with `d = x − z_in` as one word: `i` in the high half, `d` in the low half, which
-/// the Cortex-M4's `smlabb` / `smlabt` read as the signed 16-bit operand as it is.
+/// Input `i` with `d = x − z_in` as one word: `i` in the high half, `d` in the low half (one
+/// load gives both the column and the multiplier).
 #[inline(always)]
 fn live_entry(i: usize, d: i16) -> u32 {
     ((i as u32) << 16) | d as u16 as u32

@@ -51,7 +51,7 @@ pub fn activation_params(min: f32, max: f32) -> ActivationQuant {
 /// The rounding is done in integers where it can matter: for `|x/s| ≤ 1024` the truncation `t`
 /// is exact, so is the fraction `x/s − t`, and `round` (half away from zero) is `t ± 1` when the
 /// fraction reaches ±½ — one float-to-int conversion instead of `roundf`'s bit manipulation, the
-/// same integer ([`round_small`]); beyond ±1024 (and NaN) the `f32` formula, which clamps alike.
+/// same integer (`round_small`); beyond ±1024 (and NaN) the `f32` formula, which clamps alike.
 pub fn quantize_activation(x: f32, q: ActivationQuant) -> i8 {
     let r = x / q.scale;
     match round_small(r) {
