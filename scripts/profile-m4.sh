@@ -16,19 +16,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 samples=${1:-600}
 lines=${2:-}
-elf=tests/cortex-m4/target/thumbv7em-none-eabihf/release/zerodrive-cortex-m4
-if [ ! -f "$elf" ]; then
-  echo "no firmware at $elf: run scripts/target-m4.sh first" >&2
-  exit 2
-fi
-if ! command -v gdb-multiarch > /dev/null; then
-  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends gdb-multiarch > /dev/null
-fi
-work=$(mktemp -d)
-trap 'pkill -P $$ 2> /dev/null || true; rm -rf "$work"' EXIT
-port=$((20000 + RANDOM % 20000))
+. scripts/m4-gdb.sh
 {
   echo "set pagination off"
   echo "set confirm off"
@@ -41,11 +29,7 @@ port=$((20000 + RANDOM % 20000))
   done
   echo "kill"
 } > "$work/cmds.gdb"
-# The same machine and clock as the firmware's runner (tests/cortex-m4/.cargo/config.toml).
-qemu-system-arm -cpu cortex-m4 -machine mps2-an386 -nographic -monitor none -serial none \
-  -semihosting-config enable=on,target=native -icount shift=5,align=off,sleep=off \
-  -kernel "$elf" -gdb "tcp::$port" -S > "$work/qemu.log" 2>&1 &
-sleep 1
+start_qemu
 gdb-multiarch -q -batch -x "$work/cmds.gdb" "$elf" > "$work/gdb.log" 2>&1 &
 gdb_pid=$!
 sleep 2

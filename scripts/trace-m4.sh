@@ -16,28 +16,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
-elf=tests/cortex-m4/target/thumbv7em-none-eabihf/release/zerodrive-cortex-m4
 main=tests/cortex-m4/src/main.rs
 case "${1:-}" in
   forward) symbol="QuantizedNetwork7forward17h"; marker="One int8 forward pass on the densest scene" ;;
   g-step) symbol="GenerativeModel9step_rest17h"; marker="let g0 = counter.now();" ;;
   *) echo "usage: scripts/trace-m4.sh forward|g-step" >&2; exit 2 ;;
 esac
-if [ ! -f "$elf" ]; then
-  echo "no firmware at $elf: run scripts/target-m4.sh first" >&2
-  exit 2
-fi
-if ! command -v gdb-multiarch > /dev/null; then
-  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends gdb-multiarch > /dev/null
-fi
+. scripts/m4-gdb.sh
 address=$(arm-none-eabi-nm "$elf" | grep "$symbol" | grep -v closure | awk '{print $1}' | head -1)
 line=$(grep -nF "$marker" "$main" | head -1 | cut -d: -f1)
 [ -n "$address" ] && [ -n "$line" ] || { echo "cannot find $symbol or the probe in $main" >&2; exit 2; }
-work=$(mktemp -d)
-trap 'pkill -P $$ 2> /dev/null || true; rm -rf "$work"' EXIT
-port=$((20000 + RANDOM % 20000))
 cat > "$work/trace.py" <<PY
 import gdb
 gdb.execute("set pagination off")
@@ -58,10 +46,7 @@ with open("$work/pcs", "w") as out:
         gdb.execute("stepi", to_string=True)
 gdb.execute("kill")
 PY
-qemu-system-arm -cpu cortex-m4 -machine mps2-an386 -nographic -monitor none -serial none \
-  -semihosting-config enable=on,target=native -icount shift=5,align=off,sleep=off \
-  -kernel "$elf" -gdb "tcp::$port" -S > "$work/qemu.log" 2>&1 &
-sleep 1
+start_qemu
 gdb-multiarch -q -batch -x "$work/trace.py" "$elf" > "$work/gdb.log" 2>&1 || true
 # The last counter is the return address, outside the call.
 total=$(($(wc -l < "$work/pcs") - 1))
@@ -71,7 +56,7 @@ awk '{print "0x" $1}' "$work/hist" | arm-none-eabi-addr2line -a -i -e "$elf" > "
 arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$work/dis"
 arm-none-eabi-nm -C "$elf" > "$work/syms"
 python3 - "$work" "$root/" "$total" <<'PY'
-import collections, re, sys
+import bisect, collections, re, sys
 work, root, total = sys.argv[1], sys.argv[2], int(sys.argv[3])
 count = {int(a, 16): int(n) for a, n in (l.split() for l in open(f"{work}/hist"))}
 frames, pc = {}, None
@@ -87,7 +72,6 @@ symbols = sorted(
     for a, kind, name in (l.split(None, 2) for l in open(f"{work}/syms") if len(l.split()) == 3)
     if kind in "tT"
 )
-import bisect
 starts = [a for a, _ in symbols]
 by_function = collections.Counter()
 for pc, n in count.items():
@@ -101,9 +85,8 @@ for pc, chain in frames.items():
     ours = [f for f in chain if f.startswith(root)]
     by_line[(ours or chain or ["?"])[0].replace(root, "")] += count.get(pc, 0)
     # The innermost frame's file, whichever crate it is in (libm, compiler-builtins, core).
-    by_file[re.sub(r".*/(src/)", r"\1", (chain or ["?"])[0].rsplit(":", 1)[0], count=0)
-            if not chain or not chain[0].startswith(root)
-            else chain[0].replace(root, "").rsplit(":", 1)[0]] += count.get(pc, 0)
+    inner = (chain or ["?"])[0].rsplit(":", 1)[0]
+    by_file[inner.replace(root, "") if inner.startswith(root) else re.sub(r".*/src/", "src/", inner)] += count.get(pc, 0)
 print("by file (innermost frame):")
 for where, n in by_file.most_common(12):
     print(f"{n:8d} {100 * n / total:5.1f} %  {where}")

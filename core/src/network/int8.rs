@@ -148,36 +148,32 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
     #[inline(always)]
     fn for_each_accumulator(&self, live: &[u32], mut out: impl FnMut(usize, i32)) {
         // On Arm each block's epilogue runs while its sums are in registers; on x86-64 the
-        // blocks' loops run back to back first (criterion: the interleaved epilogue made the
-        // x86-64 pass a third slower in wall time, though not in instructions).
-        #[cfg(not(target_arch = "arm"))]
-        let mut all = [0i32; OUT];
+        // blocks' loops run back to back into an array first (criterion: the interleaved
+        // epilogue made the x86-64 pass a third slower in wall time, though not in
+        // instructions).
+        #[cfg(target_arch = "arm")]
         for (b, (block, biases)) in self.weight.iter().zip(self.bias.chunks(LANES)).enumerate() {
             let sums = block_sums(block, biases, live);
             for (l, &a) in sums.iter().take(biases.len()).enumerate() {
-                #[cfg(target_arch = "arm")]
                 out(LANES * b + l, a);
-                #[cfg(not(target_arch = "arm"))]
-                if let Some(slot) = all.get_mut(LANES * b + l) {
-                    *slot = a;
-                }
             }
         }
         #[cfg(not(target_arch = "arm"))]
-        for (c, &a) in all.iter().enumerate() {
+        for (c, &a) in self.accumulate(live).iter().enumerate() {
             out(c, a);
         }
     }
 
-    /// The accumulators of [`Self::for_each_accumulator`] as an array.
+    /// The accumulators `bias + Σ w·(x − z_in)` as an array, block by block ([`block_sums`]).
     #[inline]
     fn accumulate(&self, live: &[u32]) -> [i32; OUT] {
         let mut acc = [0i32; OUT];
-        self.for_each_accumulator(live, |c, a| {
-            if let Some(slot) = acc.get_mut(c) {
-                *slot = a;
+        let blocks = self.weight.iter().zip(self.bias.chunks(LANES));
+        for ((block, biases), out) in blocks.zip(acc.chunks_mut(LANES)) {
+            for (o, s) in out.iter_mut().zip(block_sums(block, biases, live)) {
+                *o = s;
             }
-        });
+        }
         acc
     }
 
