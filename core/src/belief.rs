@@ -247,7 +247,7 @@ impl<const M: usize> ParticleFilter<M> {
                 let p = self
                     .track(v.id)
                     .map_or(DriverParams::NORMAL, Track::most_likely);
-                let _ = d.others.push(p);
+                let _ = d.push(p);
             }
         }
         d
@@ -408,7 +408,8 @@ impl<const M: usize> ParticleFilter<M> {
         let ln_gamma_lane = libm::logf(GAMMA_LANE);
         let mut max_log = f32::NEG_INFINITY;
         for k in 0..M {
-            let driver = DriverParams::from_array(decode(&track.particles[k]));
+            // One square root per particle for its three IDM evaluations (idm::Driver).
+            let driver = idm::Driver::new(DriverParams::from_array(decode(&track.particles[k])));
             let dir = if me.is_between_lanes() {
                 Some(me.lane_change)
             } else {
@@ -419,7 +420,7 @@ impl<const M: usize> ParticleFilter<M> {
                 Some(1) => left,
                 _ => stay,
             };
-            let a = idm::acceleration(&driver, me.v, leader) + p.sigma_vel / p.dt * rng.normal();
+            let a = driver.acceleration(me.v, leader) + p.sigma_vel / p.dt * rng.normal();
             let (_, v_pred) = integrate(me.v, a.max(-p.b_max), p.dt);
             let dv = observed.v - v_pred;
             let mut log_w = -dv * dv * inv_two_var;

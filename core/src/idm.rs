@@ -24,13 +24,6 @@ pub struct Leader {
     pub v: f32,
 }
 
-/// Desired gap `d*(v, Δv)`, Eq. (9), with `Δv = v − v_lead`.
-pub fn desired_gap(driver: &DriverParams, v: f32, v_lead: f32) -> f32 {
-    let dv = v - v_lead;
-    let dynamic = v * driver.t_set + v * dv / (2.0 * libm::sqrtf(driver.a * driver.b));
-    driver.d0 + at_least(dynamic, 0.0)
-}
-
 /// `f32::max(x, floor)`. On Arm written out as libm's `fmax` computes it (NaN gives `floor`):
 /// there `f32::max` is a call to `fmaxf` (the Cortex-M4F's FPU has no max instruction before
 /// Armv8), and the IDM runs a few hundred times per step of `G`. Elsewhere `f32::max`, which
@@ -48,18 +41,74 @@ fn at_least(x: f32, floor: f32) -> f32 {
     }
 }
 
-/// IDM acceleration `v̇_IDM`, Eq. (8). With no leader the interaction term is 0.
-pub fn acceleration(driver: &DriverParams, v: f32, leader: Option<Leader>) -> f32 {
-    let ratio = v / driver.v_set;
-    let free = 1.0 - ratio * ratio * ratio * ratio;
-    let interaction = match leader {
-        Some(l) => {
-            let s = desired_gap(driver, v, l.v) / at_least(l.gap, MIN_GAP);
-            s * s
+/// A driver as the IDM evaluates it: its parameters and `2√(ab)` of Eq. (9), computed once.
+///
+/// One vehicle's IDM runs up to a dozen times per step of `G` (its own acceleration, MOBIL's
+/// candidate changes, the followers' gains) and three times per particle of the belief update,
+/// always with the same driver; on a Cortex-M4F the square root is software (libm's: the core
+/// cannot emit `vsqrt` without `unsafe`). The value is the same expression either way, so every
+/// result is the same bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Driver {
+    params: DriverParams,
+    two_sqrt_ab: f32,
+}
+
+impl Driver {
+    /// The driver with parameters `params`.
+    pub fn new(params: DriverParams) -> Self {
+        Self {
+            params,
+            two_sqrt_ab: 2.0 * libm::sqrtf(params.a * params.b),
         }
-        None => 0.0,
-    };
-    driver.a * (free - interaction)
+    }
+
+    /// Its parameters.
+    pub const fn params(&self) -> &DriverParams {
+        &self.params
+    }
+
+    /// The same driver with another setpoint (the ego's ACC moves `v_set` and `T_set`, and has
+    /// its own `d0`): `a` and `b`, and so `2√(ab)`, are kept.
+    pub const fn with_setpoint(mut self, v_set: f32, t_set: f32, d0: f32) -> Self {
+        self.params.v_set = v_set;
+        self.params.t_set = t_set;
+        self.params.d0 = d0;
+        self
+    }
+
+    /// Desired gap `d*(v, Δv)`, Eq. (9), with `Δv = v − v_lead`.
+    pub fn desired_gap(&self, v: f32, v_lead: f32) -> f32 {
+        let d = &self.params;
+        let dv = v - v_lead;
+        let dynamic = v * d.t_set + v * dv / self.two_sqrt_ab;
+        d.d0 + at_least(dynamic, 0.0)
+    }
+
+    /// IDM acceleration `v̇_IDM`, Eq. (8). With no leader the interaction term is 0.
+    pub fn acceleration(&self, v: f32, leader: Option<Leader>) -> f32 {
+        let d = &self.params;
+        let ratio = v / d.v_set;
+        let free = 1.0 - ratio * ratio * ratio * ratio;
+        let interaction = match leader {
+            Some(l) => {
+                let s = self.desired_gap(v, l.v) / at_least(l.gap, MIN_GAP);
+                s * s
+            }
+            None => 0.0,
+        };
+        d.a * (free - interaction)
+    }
+}
+
+/// Desired gap `d*(v, Δv)`, Eq. (9), of `driver` ([`Driver::desired_gap`]).
+pub fn desired_gap(driver: &DriverParams, v: f32, v_lead: f32) -> f32 {
+    Driver::new(*driver).desired_gap(v, v_lead)
+}
+
+/// IDM acceleration `v̇_IDM`, Eq. (8), of `driver` ([`Driver::acceleration`]).
+pub fn acceleration(driver: &DriverParams, v: f32, leader: Option<Leader>) -> f32 {
+    Driver::new(*driver).acceleration(v, leader)
 }
 
 #[cfg(test)]

@@ -41,12 +41,9 @@ pub fn idm_towards(
     i: usize,
     leader: Option<Neighbour>,
 ) -> f32 {
-    let driver = drivers.driver(scene, i, params);
-    idm::acceleration(
-        &driver,
-        scene.vehicle(i).v,
-        leader.map(|l| Leader { gap: l.gap, v: l.v }),
-    )
+    drivers
+        .idm(scene, i, params)
+        .acceleration(scene.vehicle(i).v, as_idm_leader(leader))
 }
 
 /// Vehicle `r` as the leader of the follower `f` found by a lane query from `r`.
@@ -182,46 +179,96 @@ fn side<Q: LaneQueries + ?Sized>(
     dir: i8,
     own: &OwnLane,
 ) -> Option<Surroundings> {
+    candidate(lanes, drivers, params, r, dir)
+        .map(|c| c.surroundings(lanes, drivers, params, r, own))
+}
+
+/// What MOBIL's safety criterion needs of a change of vehicle `r` to one side: the target
+/// lane's leader and follower, the authors' room check and the new follower's acceleration
+/// `ã_n` behind `r` — the part of [`side`] that comes before the followers' gain.
+#[derive(Clone, Copy)]
+struct Candidate {
+    target: u8,
+    leader: Option<Neighbour>,
+    follower: Option<Neighbour>,
+    room: bool,
+    new_follower_accel: Option<f32>,
+}
+
+/// The [`Candidate`] change of vehicle `r` in direction `dir`; `None` off the road.
+fn candidate<Q: LaneQueries + ?Sized>(
+    lanes: &Q,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+    dir: i8,
+) -> Option<Candidate> {
     let scene = lanes.scene();
     let me = scene.vehicle(r);
     let target = target_lane(me.half_lane, dir)?;
-    let target_leader = lanes.leader_in_lane(r, target, None, params);
-    let leader_target = as_idm_leader(target_leader);
-    let target_follower = lanes.follower_in_lane(r, target, None, params);
-    let room = !params.authors() || authors_room(me.v, target_leader, target_follower, params);
-
-    let (mut new_follower_accel, mut follower_gain) = (None, 0.0);
-    if let Some(n) = target_follower {
-        let a_n_new = idm_towards(
+    let leader = lanes.leader_in_lane(r, target, None, params);
+    let follower = lanes.follower_in_lane(r, target, None, params);
+    let room = !params.authors() || authors_room(me.v, leader, follower, params);
+    let new_follower_accel = follower.map(|n| {
+        idm_towards(
             scene,
             drivers,
             params,
             n.index,
             Some(as_leader_of(scene, r, n)),
-        );
-        let a_n = idm_towards(
-            scene,
-            drivers,
-            params,
-            n.index,
-            lanes.leader_in_lane(n.index, target, Some(r), params),
-        );
-        new_follower_accel = Some(a_n_new);
-        follower_gain += a_n_new - a_n;
-    }
-    if let Some(g) = own.follower_gain {
-        follower_gain += g;
-    }
-    Some(Surroundings {
-        v: me.v,
-        leader_own: own.leader,
-        leader_target,
-        new_follower_accel,
-        follower_gain,
-        impolite: params.authors() && r > 0,
+        )
+    });
+    Some(Candidate {
+        target,
+        leader,
+        follower,
         room,
-        ties_left: params.authors(),
+        new_follower_accel,
     })
+}
+
+impl Candidate {
+    /// The safety criterion of [`Surroundings::evaluate`] for `driver`.
+    fn safe_for(&self, driver: &DriverParams) -> bool {
+        self.room && self.new_follower_accel.is_none_or(|a| a > -driver.b_safe)
+    }
+
+    /// The whole [`Surroundings`]: adds the followers' gain (the new follower's `a_n` towards
+    /// its present leader, and the old follower's gain of `own`).
+    fn surroundings<Q: LaneQueries + ?Sized>(
+        &self,
+        lanes: &Q,
+        drivers: &Drivers,
+        params: &Params,
+        r: usize,
+        own: &OwnLane,
+    ) -> Surroundings {
+        let scene = lanes.scene();
+        let mut follower_gain = 0.0;
+        if let (Some(n), Some(a_n_new)) = (self.follower, self.new_follower_accel) {
+            let a_n = idm_towards(
+                scene,
+                drivers,
+                params,
+                n.index,
+                lanes.leader_in_lane(n.index, self.target, Some(r), params),
+            );
+            follower_gain += a_n_new - a_n;
+        }
+        if let Some(g) = own.follower_gain {
+            follower_gain += g;
+        }
+        Surroundings {
+            v: scene.vehicle(r).v,
+            leader_own: own.leader,
+            leader_target: as_idm_leader(self.leader),
+            new_follower_accel: self.new_follower_accel,
+            follower_gain,
+            impolite: params.authors() && r > 0,
+            room: self.room,
+            ties_left: params.authors(),
+        }
+    }
 }
 
 /// Both sides' surroundings of vehicle `r`, right (`-1`) first, with the own-lane part found
@@ -242,9 +289,10 @@ pub fn both_sides_in<Q: LaneQueries + ?Sized>(
 
 impl Surroundings {
     /// MOBIL's verdict for the change if `r` were driven by `driver`.
-    pub fn evaluate(&self, driver: &DriverParams) -> LaneChangeEvaluation {
-        let a_e = idm::acceleration(driver, self.v, self.leader_own);
-        let a_e_new = idm::acceleration(driver, self.v, self.leader_target);
+    pub fn evaluate(&self, driver: &idm::Driver) -> LaneChangeEvaluation {
+        let a_e = driver.acceleration(self.v, self.leader_own);
+        let a_e_new = driver.acceleration(self.v, self.leader_target);
+        let driver = driver.params();
         // The authors' surrounding drivers all have politeness 0 (`simulation_setup.jl`).
         let politeness = if self.impolite {
             0.0
@@ -268,8 +316,7 @@ pub fn evaluate(
     r: usize,
     dir: i8,
 ) -> Option<LaneChangeEvaluation> {
-    surroundings(scene, drivers, params, r, dir)
-        .map(|s| s.evaluate(&drivers.driver(scene, r, params)))
+    surroundings(scene, drivers, params, r, dir).map(|s| s.evaluate(&drivers.idm(scene, r, params)))
 }
 
 /// Both sides' surroundings of vehicle `r`, right (`-1`) first, as [`decide_with`] takes them.
@@ -289,20 +336,36 @@ pub fn decide(scene: &Scene, drivers: &Drivers, params: &Params, r: usize) -> Op
 
 /// [`decide`] with the lane queries of `lanes` (the generative model passes a scene with its
 /// per-step [`crate::scene::Order`]).
+///
+/// The same decision as [`decide_with`] of [`both_sides_in`], with less work: a side that fails
+/// the safety criterion is never chosen, so its followers' gain — two or three IDM calls and a
+/// lane query — is not computed, nor the own-lane part when neither side is safe. Every value
+/// that is computed is the same expression as there, so the decision is the same bit for bit.
 pub fn decide_in<Q: LaneQueries + ?Sized>(
     lanes: &Q,
     drivers: &Drivers,
     params: &Params,
     r: usize,
 ) -> Option<i8> {
-    let sides = both_sides_in(lanes, drivers, params, r);
-    decide_with(&sides, &drivers.driver(lanes.scene(), r, params))
+    let me = lanes.scene().vehicle(r);
+    if me.is_between_lanes() {
+        return None;
+    }
+    let driver = drivers.idm(lanes.scene(), r, params);
+    let mut own = None;
+    let sides = [-1i8, 1].map(|dir| {
+        let c =
+            candidate(lanes, drivers, params, r, dir).filter(|c| c.safe_for(driver.params()))?;
+        let own = own.get_or_insert_with(|| own_lane(lanes, drivers, params, r, me.half_lane / 2));
+        Some(c.surroundings(lanes, drivers, params, r, own))
+    });
+    decide_with(&sides, &driver)
 }
 
 /// MOBIL's decision from precomputed surroundings ([`both_sides`]) for `driver`: the wanted
 /// side with the larger incentive; on an exact tie, right (paper text) or left (the authors'
 /// `MOBIL.jl`, `left_crit >= right_crit`).
-pub fn decide_with(sides: &[Option<Surroundings>; 2], driver: &DriverParams) -> Option<i8> {
+pub fn decide_with(sides: &[Option<Surroundings>; 2], driver: &idm::Driver) -> Option<i8> {
     let mut best: Option<(i8, f32)> = None;
     for (dir, side) in [-1i8, 1].into_iter().zip(sides) {
         if let Some(s) = side {
@@ -490,5 +553,50 @@ mod tests {
         let side = VehicleState::in_lane(13.4, 18.0, 2);
         let (s, d) = setup(&[(me, timid_follower), (slow, N), (side, N)]);
         assert!(evaluate(&s, &d, &p, 1, 1).unwrap().safe);
+    }
+
+    /// The step's lazy [`decide_in`] makes the decision [`decide_with`] makes from both whole
+    /// surroundings, on random dense scenes (coarse positions and speeds, so unsafe, tied and
+    /// wanted changes all occur), random drivers, both presets, with and without the step's order.
+    #[test]
+    fn lazy_decision_equals_the_whole_evaluation() {
+        use crate::copula::DriverSampler;
+        use crate::rng::Rng;
+        use crate::scene::{N_MAX, Order, Ordered};
+        let sampler = DriverSampler::paper();
+        let mut rng = Rng::from_seed(7);
+        let mut counts = [0usize; 3];
+        for preset in [crate::Preset::PaperText, crate::Preset::Authors] {
+            let p = Params::preset(preset, crate::Case::Continuous);
+            for _ in 0..400 {
+                let n = 1 + rng.below(N_MAX as u32) as usize;
+                let car = |rng: &mut Rng| VehicleState {
+                    x: (rng.below(30) as f32 - 15.0) * 6.0,
+                    v: 15.0 + rng.below(5) as f32 * 2.5,
+                    half_lane: rng.below(7) as u8,
+                    lane_change: 0,
+                };
+                let ego = car(&mut rng);
+                let vs: heapless::Vec<VehicleState, N_MAX> =
+                    (0..n).map(|_| car(&mut rng)).collect();
+                let ds: heapless::Vec<DriverParams, N_MAX> =
+                    (0..n).map(|_| sampler.sample(&mut rng)).collect();
+                let s = Scene::new(ego, AccState::NORMAL, &vs).unwrap();
+                let d = Drivers::new(&ds).unwrap();
+                let order = Order::of(&s);
+                let lanes = Ordered {
+                    scene: &s,
+                    order: &order,
+                };
+                for r in 0..s.len() {
+                    let whole = decide_with(&both_sides(&s, &d, &p, r), &d.idm(&s, r, &p));
+                    assert_eq!(decide_in(&lanes, &d, &p, r), whole, "{preset:?} r {r}");
+                    assert_eq!(decide_in(&s, &d, &p, r), whole, "{preset:?} r {r}");
+                    counts[whole.map_or(0, |dir| (dir + 3) as usize / 2)] += 1;
+                }
+            }
+        }
+        // Both directions and staying all happen.
+        assert!(counts.iter().all(|&c| c > 50), "{counts:?}");
     }
 }

@@ -20,6 +20,7 @@
 //! (MODEL.md §3); these policies do not steer `T_set` back to the normal 1.5 s afterwards.
 
 use crate::action::{Action, ActionMask, authors_heuristic_lane_change_is_safe};
+use crate::idm;
 use crate::mobil;
 use crate::params::{DriverParams, Params};
 use crate::scene::{Drivers, Scene};
@@ -83,7 +84,7 @@ pub fn rule_based_action(
         // the change checked as a heuristic's (`no_crash_model.jl`, `is_safe`, semantic 0).
         LaneChangeRule::RolloutMobil if params.authors() => {
             let sides = mobil::both_sides(scene, drivers, params, 0);
-            mobil::decide_with(&sides, &AUTHORS_ROLLOUT_DRIVER)
+            mobil::decide_with(&sides, &idm::Driver::new(AUTHORS_ROLLOUT_DRIVER))
                 .filter(|&dir| authors_heuristic_allows(scene, drivers, params, dir))
         }
         LaneChangeRule::Mobil | LaneChangeRule::RolloutMobil => {

@@ -15,6 +15,7 @@
 use heapless::Vec;
 
 use crate::error::{Error, Quantity, check_range};
+use crate::idm;
 use crate::params::{DriverParams, Params};
 
 /// Number of lanes of the highway.
@@ -546,32 +547,85 @@ impl LaneQueries for Ordered<'_> {
 /// The drivers of the surrounding vehicles, index-aligned with [`Scene::others`].
 ///
 /// In simulation these are the true parameters; in planning they come from the belief (the
-/// highest-weight particle of each track) or, in omniscient mode, from the simulator.
-#[derive(Clone, Debug, PartialEq, Default)]
+/// highest-weight particle of each track) or, in omniscient mode, from the simulator. Each is
+/// kept as the IDM evaluates it ([`idm::Driver`]: `2√(ab)` computed once per driver, not once
+/// per IDM call), which is why the list is private: a driver is added through [`Self::push`].
+#[derive(Clone, Debug, PartialEq)]
 pub struct Drivers {
-    /// One driver per surrounding vehicle.
-    pub others: Vec<DriverParams, N_MAX>,
+    others: Vec<idm::Driver, N_MAX>,
+    /// The ego's driver before its ACC setpoint ([`DriverParams::NORMAL`]).
+    ego: idm::Driver,
+}
+
+impl Default for Drivers {
+    fn default() -> Self {
+        Self {
+            others: Vec::new(),
+            ego: idm::Driver::new(DriverParams::NORMAL),
+        }
+    }
 }
 
 impl Drivers {
     /// A driver table from a slice.
     pub fn new(others: &[DriverParams]) -> Result<Self, Error> {
-        Vec::from_slice(others)
-            .map(|others| Self { others })
+        let mut d = Self::default();
+        others.iter().try_for_each(|&o| d.push(o))?;
+        Ok(d)
+    }
+
+    /// Adds the driver of the next surrounding vehicle; [`Error::TooManyVehicles`] past
+    /// [`N_MAX`].
+    pub fn push(&mut self, driver: DriverParams) -> Result<(), Error> {
+        self.others
+            .push(idm::Driver::new(driver))
             .map_err(|_| Error::TooManyVehicles)
+    }
+
+    /// Removes and returns the driver of surrounding vehicle `k` (0-based, as in
+    /// [`Scene::others`]); the ones after it move up. `None` past the end.
+    pub fn remove(&mut self, k: usize) -> Option<DriverParams> {
+        (k < self.others.len()).then(|| *self.others.remove(k).params())
+    }
+
+    /// Removes and returns the last driver.
+    pub fn pop(&mut self) -> Option<DriverParams> {
+        self.others.pop().map(|d| *d.params())
+    }
+
+    /// The driver of surrounding vehicle `k` (0-based, as in [`Scene::others`]).
+    pub fn get(&self, k: usize) -> Option<&DriverParams> {
+        self.others.get(k).map(idm::Driver::params)
+    }
+
+    /// Number of drivers.
+    pub fn len(&self) -> usize {
+        self.others.len()
+    }
+
+    /// No drivers.
+    pub fn is_empty(&self) -> bool {
+        self.others.is_empty()
+    }
+
+    /// The drivers in order.
+    pub fn iter(&self) -> impl Iterator<Item = &DriverParams> {
+        self.others.iter().map(idm::Driver::params)
     }
 
     /// The driver of vehicle `i` (0 = ego: the normal driver under its ACC setpoint, with the
     /// ACC's `d0` of `params`). An index past the end gives the same, so a query can never panic.
     pub fn driver(&self, scene: &Scene, i: usize, params: &Params) -> DriverParams {
+        *self.idm(scene, i, params).params()
+    }
+
+    /// [`Self::driver`] as the IDM evaluates it.
+    pub fn idm(&self, scene: &Scene, i: usize, params: &Params) -> idm::Driver {
         match i.checked_sub(1).and_then(|k| self.others.get(k)) {
             Some(d) => *d,
-            None => DriverParams {
-                v_set: scene.acc.v_set,
-                t_set: scene.acc.t_set,
-                d0: params.acc_d0,
-                ..DriverParams::NORMAL
-            },
+            None => self
+                .ego
+                .with_setpoint(scene.acc.v_set, scene.acc.t_set, params.acc_d0),
         }
     }
 
@@ -580,7 +634,7 @@ impl Drivers {
         if self.others.len() != scene.others.len() {
             return Err(Error::DriverCountMismatch);
         }
-        self.others.iter().try_for_each(DriverParams::validate)
+        self.iter().try_for_each(DriverParams::validate)
     }
 }
 

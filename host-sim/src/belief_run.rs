@@ -77,8 +77,7 @@ pub fn run_belief_episode(
         let mut sq = [0.0f64; DriverParams::COUNT];
         let mut n = 0;
         for v in &obs.vehicles {
-            let (Some(track), Some(truth)) =
-                (filter.track(v.id), drivers.others.get(v.id as usize - 1))
+            let (Some(track), Some(truth)) = (filter.track(v.id), drivers.get(v.id as usize - 1))
             else {
                 continue;
             };

@@ -124,7 +124,7 @@ fn authors_delete_far_cars(scene: &mut Scene, drivers: &mut Drivers, params: &Pa
         let rel = car.x - ego_x;
         if rel < -range || rel >= range || (rel < -range + 30.0 && car.v < ego_v) {
             scene.others.remove(k);
-            drivers.others.remove(k);
+            drivers.remove(k);
         } else {
             k += 1;
         }
@@ -187,7 +187,7 @@ fn authors_generate_car(
         return;
     }
     let car = VehicleState::in_lane(x, v, lane);
-    if scene.others.push(car).is_ok() && drivers.others.push(driver).is_err() {
+    if scene.others.push(car).is_ok() && drivers.push(driver).is_err() {
         scene.others.pop();
     }
 }
@@ -223,7 +223,7 @@ fn try_insert(
     let lane = candidates[rng.below(candidates.len() as u32) as usize];
 
     let car = VehicleState::in_lane(x, v, lane);
-    if scene.others.push(car).is_err() || drivers.others.push(driver).is_err() {
+    if scene.others.push(car).is_err() || drivers.push(driver).is_err() {
         return false;
     }
     let me = scene.len() - 1;
@@ -240,7 +240,7 @@ fn try_insert(
         true
     } else {
         scene.others.pop();
-        drivers.others.pop();
+        drivers.pop();
         false
     }
 }

@@ -34,11 +34,10 @@ pub fn true_drivers(obs: &Observation, drivers: &Drivers) -> Drivers {
     let mut out = Drivers::default();
     for v in &obs.vehicles {
         let d = drivers
-            .others
             .get(v.id as usize - 1)
             .copied()
             .unwrap_or(DriverParams::NORMAL);
-        let _ = out.others.push(d);
+        let _ = out.push(d);
     }
     out
 }

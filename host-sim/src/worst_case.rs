@@ -124,7 +124,7 @@ fn dense_scene(between: bool) -> (Scene, Drivers) {
     cars.push(VehicleState::in_lane(-95.0, 23.0, LANES - 1));
     for car in cars.into_iter().take(N_MAX) {
         let _ = scene.others.push(car);
-        let _ = drivers.others.push(sampler.sample(&mut rng));
+        let _ = drivers.push(sampler.sample(&mut rng));
     }
     (scene, drivers)
 }

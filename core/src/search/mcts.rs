@@ -175,18 +175,25 @@ pub fn mask_prior(prior: &[f32; Action::COUNT], legal: ActionMask) -> [f32; Acti
 }
 
 /// PUCT, Eq. (4): `Q(s,a)/Q_max + c_puct·P(s,a)·√(Σ_b N(s,b) + 1)/(N(s,a) + 1)`, with
-/// `total = Σ_b N(s,b)` and `n = N(s,a)`.
+/// `sqrt_visits = √(Σ_b N(s,b) + 1)` ([`puct_sqrt_visits`], the same for every action of a
+/// node, so computed once per node) and `n = N(s,a)`.
 #[inline]
-pub fn puct_score(q: f32, q_max: f32, c_puct: f32, prior: f32, total: f32, n: f32) -> f32 {
-    q / q_max + c_puct * prior * libm::sqrtf(total + 1.0) / (n + 1.0)
+pub fn puct_score(q: f32, q_max: f32, c_puct: f32, prior: f32, sqrt_visits: f32, n: f32) -> f32 {
+    q / q_max + c_puct * prior * sqrt_visits / (n + 1.0)
 }
 
-/// UCT of standard MCTS, Eq. (2): `Q(s,a) + c_uct·√(ln N(s)/N(s,a))` on the raw `Q`, and `+∞`
-/// for an untried action (tried first).
+/// `√(Σ_b N(s,b) + 1)` of Eq. (4), from `total = Σ_b N(s,b)`.
 #[inline]
-pub fn uct_score(q: f32, c_uct: f32, total: f32, n: f32) -> f32 {
+pub fn puct_sqrt_visits(total: f32) -> f32 {
+    libm::sqrtf(total + 1.0)
+}
+
+/// UCT of standard MCTS, Eq. (2): `Q(s,a) + c_uct·√(ln N(s)/N(s,a))` on the raw `Q`, with
+/// `ln_total = ln N(s)` (once per node), and `+∞` for an untried action (tried first).
+#[inline]
+pub fn uct_score(q: f32, c_uct: f32, ln_total: f32, n: f32) -> f32 {
     if n > 0.0 {
-        q + c_uct * libm::sqrtf(libm::logf(total) / n)
+        q + c_uct * libm::sqrtf(ln_total / n)
     } else {
         f32::INFINITY
     }
@@ -388,6 +395,11 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
     fn select(&self, i: u16, config: &SearchConfig, q_max: f32, rng: &mut Rng) -> Option<Action> {
         let node = self.get(i as usize)?;
         let total = node.total_visits() as f32;
+        // What Eqs. (2) and (4) share over a node's actions, once per node.
+        let per_node = match config.selection {
+            Selection::Puct { .. } => puct_sqrt_visits(total),
+            Selection::Uct { .. } => libm::logf(total),
+        };
         let mut best: Option<(Action, f32)> = None;
         let mut tied = ActionMask::EMPTY;
         for a in node.legal.iter() {
@@ -399,10 +411,10 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
                     q_max,
                     c_puct,
                     St::load_prior(node.prior[k]),
-                    total,
+                    per_node,
                     n,
                 ),
-                Selection::Uct { c_uct } => uct_score(node.q[k], c_uct, total, n),
+                Selection::Uct { c_uct } => uct_score(node.q[k], c_uct, per_node, n),
             };
             match best {
                 Some((_, s)) if score == s => tied.insert(a),

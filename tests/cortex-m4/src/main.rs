@@ -341,7 +341,7 @@ fn main() -> ! {
             // an expansion costs besides the network), minus the scene copy it starts from.
             let mut drivers = Drivers::default();
             for _ in 0..scene.others.len() {
-                let _ = drivers.others.push(DriverParams::NORMAL);
+                let _ = drivers.push(DriverParams::NORMAL);
             }
             let mut rng = Rng::from_seed(3);
             let g0 = counter.now();
