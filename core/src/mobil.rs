@@ -41,9 +41,12 @@ pub fn idm_towards(
     i: usize,
     leader: Option<Neighbour>,
 ) -> f32 {
-    drivers
-        .idm(scene, i, params)
-        .acceleration(scene.vehicle(i).v, as_idm_leader(leader))
+    let (v, leader) = (scene.vehicle(i).v, as_idm_leader(leader));
+    // A surrounding driver by reference: no copy per call.
+    match drivers.surrounding(i) {
+        Some(d) => d.acceleration(v, leader),
+        None => drivers.ego_idm(scene, params).acceleration(v, leader),
+    }
 }
 
 /// Vehicle `r` as the leader of the follower `f` found by a lane query from `r`.
@@ -351,7 +354,14 @@ pub fn decide_in<Q: LaneQueries + ?Sized>(
     if me.is_between_lanes() {
         return None;
     }
-    let driver = drivers.idm(lanes.scene(), r, params);
+    let ego;
+    let driver = match drivers.surrounding(r) {
+        Some(d) => d,
+        None => {
+            ego = drivers.ego_idm(lanes.scene(), params);
+            &ego
+        }
+    };
     let mut own = None;
     let sides = [-1i8, 1].map(|dir| {
         let c =
@@ -359,7 +369,7 @@ pub fn decide_in<Q: LaneQueries + ?Sized>(
         let own = own.get_or_insert_with(|| own_lane(lanes, drivers, params, r, me.half_lane / 2));
         Some(c.surroundings(lanes, drivers, params, r, own))
     });
-    decide_with(&sides, &driver)
+    decide_with(&sides, driver)
 }
 
 /// MOBIL's decision from precomputed surroundings ([`both_sides`]) for `driver`: the wanted

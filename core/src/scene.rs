@@ -207,10 +207,9 @@ impl Scene {
 
     /// Vehicle `i` (0 = ego). An index past the end gives the ego, so a query can never panic.
     pub fn vehicle(&self, i: usize) -> &VehicleState {
-        match i.checked_sub(1) {
-            Some(k) => self.others.get(k).unwrap_or(&self.ego),
-            None => &self.ego,
-        }
+        // `i − 1` wraps for the ego to `usize::MAX`, past any end: one comparison, not two
+        // (a step of `G` looks vehicles up several hundred times).
+        self.others.get(i.wrapping_sub(1)).unwrap_or(&self.ego)
     }
 
     /// Mutable vehicle `i` (0 = ego); an index past the end gives the ego.
@@ -621,12 +620,24 @@ impl Drivers {
 
     /// [`Self::driver`] as the IDM evaluates it.
     pub fn idm(&self, scene: &Scene, i: usize, params: &Params) -> idm::Driver {
-        match i.checked_sub(1).and_then(|k| self.others.get(k)) {
+        match self.surrounding(i) {
             Some(d) => *d,
-            None => self
-                .ego
-                .with_setpoint(scene.acc.v_set, scene.acc.t_set, params.acc_d0),
+            None => self.ego_idm(scene, params),
         }
+    }
+
+    /// The driver of vehicle `i` if it is a surrounding vehicle (`i ≥ 1`, not past the end).
+    #[inline]
+    pub(crate) fn surrounding(&self, i: usize) -> Option<&idm::Driver> {
+        // `i − 1` wraps for the ego past any end ([`Scene::vehicle`]).
+        self.others.get(i.wrapping_sub(1))
+    }
+
+    /// The ego's driver under the ACC setpoint of `scene`.
+    #[inline]
+    pub(crate) fn ego_idm(&self, scene: &Scene, params: &Params) -> idm::Driver {
+        self.ego
+            .with_setpoint(scene.acc.v_set, scene.acc.t_set, params.acc_d0)
     }
 
     /// Checks every driver, and that there is one per surrounding vehicle of `scene`.
