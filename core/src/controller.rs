@@ -261,11 +261,7 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
         let (params, case) = (model.params(), model.case());
         match network {
             EvaluatorKind::BakedI8 => {
-                let mut ev = NetworkI8 {
-                    network: baked::i8_network(params.preset, case),
-                    params,
-                    case,
-                };
+                let mut ev = NetworkI8::new(baked::i8_network(params.preset, case), params, case);
                 self.run(&model, start, &mut ev, budget, clock)
             }
             EvaluatorKind::BakedF32 => {

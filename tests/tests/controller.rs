@@ -105,11 +105,11 @@ fn check<E: Evaluator<Scene>>(
 fn int8_controller_equals_the_old_c_abi_and_ecu_path() {
     for case in [Case::Exit, Case::Continuous] {
         let model = GenerativeModel::paper(case);
-        let mut ev = NetworkI8 {
-            network: baked::i8_network(Preset::PaperText, case),
-            params: model.params(),
+        let mut ev = NetworkI8::new(
+            baked::i8_network(Preset::PaperText, case),
+            model.params(),
             case,
-        };
+        );
         check(case, SearchConfig::MCTS_NN, EvaluatorKind::BakedI8, &mut ev);
     }
 }
@@ -150,11 +150,11 @@ fn decide_with_a_callers_evaluator_equals_the_configured_one() {
     let drive = &drives(case)[0];
     let mut a = host_controller(Setup::deployed(case, SEED), N).unwrap();
     let mut b = host_controller(Setup::deployed(case, SEED), N).unwrap();
-    let mut ev = NetworkI8 {
-        network: baked::i8_network(Preset::PaperText, case),
-        params: model.params(),
+    let mut ev = NetworkI8::new(
+        baked::i8_network(Preset::PaperText, case),
+        model.params(),
         case,
-    };
+    );
     for step in &drive.steps {
         a.observe(&step.observation).unwrap();
         b.observe(&step.observation).unwrap();

@@ -129,6 +129,15 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
     #[inline]
     fn live(&self, x: &[i8; IN]) -> Live<IN> {
         let mut live = Live::new();
+        self.live_into(x, &mut live);
+        live
+    }
+
+    /// [`Self::live`] into `live` (cleared first): a list filled in place is not copied out of
+    /// a return value.
+    #[inline]
+    fn live_into(&self, x: &[i8; IN], live: &mut Live<IN>) {
+        live.clear();
         for (i, &v) in x.iter().enumerate() {
             // |x − z_in| ≤ 255: exact as i16, which is what the 16-bit multiplies take.
             let d = (v as i32 - self.input_zero) as i16;
@@ -137,7 +146,6 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
                 let _ = live.push(live_entry(i, d));
             }
         }
-        live
     }
 
     /// `bias + Σ w·(x − z_in)` of every output channel from the live inputs ([`Self::live`]),
@@ -154,8 +162,12 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
         #[cfg(target_arch = "arm")]
         for (b, (block, biases)) in self.weight.iter().zip(self.bias.chunks(LANES)).enumerate() {
             let sums = block_sums(block, biases, live);
-            for (l, &a) in sums.iter().take(biases.len()).enumerate() {
-                out(LANES * b + l, a);
+            // A whole number of blocks (every layer but the heads) needs no test per lane.
+            for (l, &a) in sums.iter().enumerate() {
+                let c = LANES * b + l;
+                if OUT % LANES == 0 || c < OUT {
+                    out(c, a);
+                }
             }
         }
         #[cfg(not(target_arch = "arm"))]
@@ -204,41 +216,23 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
         core::array::from_fn(|c| self.requantize(c, acc[c], out.zero_point, relu))
     }
 
-    /// The ReLU outputs (zero point `z_out`) as the live inputs of the layer `next` that reads
-    /// them: the same numbers as [`Self::apply`] then `next`'s `live`, without the int8 vector
-    /// in between.
+    /// The ReLU outputs (zero point `z_out`) as the live inputs of a layer whose input zero
+    /// point is `next_zero`, into `out` (cleared first; filled in place, not copied out of a
+    /// return value): the same numbers as [`Self::apply`] then that layer's `live`, without the
+    /// int8 vector in between.
     #[inline]
-    fn relu_live<const NEXT_OUT: usize, const NEXT_BLOCKS: usize, const NEXT_COLS: usize>(
-        &self,
-        live: &[u32],
-        z_out: i32,
-        next: &QDense<NEXT_OUT, OUT, NEXT_BLOCKS, NEXT_COLS>,
-    ) -> Live<OUT> {
-        let mut out = Live::new();
-        self.relu_live_into(live, z_out, next, &mut out);
-        out
-    }
-
-    /// [`Self::relu_live`] into `out` (cleared first): a list the caller reuses is not copied
-    /// out of a return value on every call.
-    #[inline]
-    fn relu_live_into<const NEXT_OUT: usize, const NEXT_BLOCKS: usize, const NEXT_COLS: usize>(
-        &self,
-        live: &[u32],
-        z_out: i32,
-        next: &QDense<NEXT_OUT, OUT, NEXT_BLOCKS, NEXT_COLS>,
-        out: &mut Live<OUT>,
-    ) {
+    fn relu_live_into(&self, live: &[u32], z_out: i32, next_zero: i32, out: &mut Live<OUT>) {
         out.clear();
-        // A channel at or below its floor outputs the zero point `z_out`, which is `next`'s
-        // input zero point whenever the two layers share the activation point (every network
-        // `from_f32` builds): then it is not live, and is passed over without a requantisation.
-        let floor_is_dead = z_out.clamp(-128, 127) == next.input_zero;
+        // A channel at or below its floor outputs the zero point `z_out`, which is the next
+        // layer's input zero point whenever the two layers share the activation point (every
+        // network `from_f32` builds): then it is not live, and is passed over without a
+        // requantisation.
+        let floor_is_dead = z_out.clamp(-128, 127) == next_zero;
         self.for_each_accumulator(live, |c, a| {
             if floor_is_dead && self.relu_floor.get(c).is_some_and(|&f| a <= f) {
                 return;
             }
-            let d = (self.requantize(c, a, z_out, true) as i32 - next.input_zero) as i16;
+            let d = (self.requantize(c, a, z_out, true) as i32 - next_zero) as i16;
             if d != 0 {
                 // Room for every output.
                 let _ = out.push(live_entry(c, d));
@@ -402,46 +396,52 @@ macro_rules! quantized_network {
 }
 with_layers!(quantized_network);
 
+/// slot2's accumulators of an empty slot ([`EMPTY_SLOT`]), as the max-pool over the slots takes
+/// them: the same for every forward pass of a network ([`QuantizedNetwork::padding`]).
+pub type Padding = [i32; SLOT_WIDTH];
+
 impl QuantizedNetwork {
     /// The int8 forward pass.
     pub fn forward(&self, f: &Features) -> NetworkOutput {
+        self.forward_padded(f, None)
+    }
+
+    /// [`Self::forward`] with the padding's accumulators precomputed ([`Self::padding`]): the
+    /// same output, one slot less to compute whenever fewer than [`SLOTS`] vehicles are seen
+    /// (every empty slot is the same [`EMPTY_SLOT`], and the max-pool needs it once).
+    pub fn forward_padded(&self, f: &Features, padding: Option<&Padding>) -> NetworkOutput {
         let a = &self.activations;
         let filled = f.filled.min(SLOTS);
-        let padding = (filled < SLOTS).then_some(&EMPTY_SLOT);
-        let slots = f.slots[..filled].iter().chain(padding);
-        // Each layer hands the next only its outputs away from the zero point.
-        // One list of slot1's live outputs, refilled for every slot.
-        let mut h1 = Live::new();
-        let slot_input = |slot: &[f32; SLOT_FEATURES], h1: &mut Live<SLOT_WIDTH>| {
-            let x = slot.map(|v| quantize_activation(v, a[0]));
-            self.slot1
-                .relu_live_into(&self.slot1.live(&x), a[1].zero_point, &self.slot2, h1);
-        };
+        let padded = filled < SLOTS;
         let mut x = [i8::MIN; DENSE1_IN];
         let pooled = &mut x[..SLOT_WIDTH];
-        if self.slot2.multiplier.iter().all(|&m| m >= 0) {
+        if self.pools_accumulators() {
             // Max-pooling over the slots commutes with slot2's requantisation, which is
             // non-decreasing in the accumulator for a non-negative multiplier
             // (QDense::requantize): the pooled int8 of a channel is its requantised largest
             // accumulator — 32 requantisations instead of 32 per slot, with the same bits.
             // Quantisation never makes a negative multiplier; a hand-made network with one
             // takes the plain path below.
-            let mut most = [i32::MIN; SLOT_WIDTH];
-            for slot in slots {
-                slot_input(slot, &mut h1);
-                self.slot2.for_each_accumulator(&h1, |c, v| {
-                    if let Some(m) = most.get_mut(c) {
-                        *m = (*m).max(v);
-                    }
-                });
+            // The pool starts from the padding's accumulators when they are given (the
+            // integer max is exact in any order), else the padding is pooled as a slot.
+            let precomputed = padding.filter(|_| padded);
+            let mut most = precomputed.copied().unwrap_or([i32::MIN; SLOT_WIDTH]);
+            let pad_slot = (padded && precomputed.is_none()).then_some(&EMPTY_SLOT);
+            let mut h1 = Live::new();
+            for slot in f.slots[..filled].iter().chain(pad_slot) {
+                self.pool_slot(slot, &mut h1, &mut most);
             }
             let z2 = a[2].zero_point;
             for (c, q) in pooled.iter_mut().enumerate() {
                 *q = self.slot2.requantize(c, most[c], z2, true);
             }
         } else {
+            let mut h1 = Live::new();
+            let slots = f.slots[..filled]
+                .iter()
+                .chain(padded.then_some(&EMPTY_SLOT));
             for slot in slots {
-                slot_input(slot, &mut h1);
+                self.slot_hidden(slot, &mut h1);
                 let h2 = self.slot2.apply_live(&h1, a[2], true);
                 for (p, h) in pooled.iter_mut().zip(h2) {
                     *p = (*p).max(h);
@@ -451,19 +451,85 @@ impl QuantizedNetwork {
         for (q, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {
             *q = quantize_activation(e, a[2]);
         }
-        let d1 = self
-            .dense1
-            .relu_live(&self.dense1.live(&x), a[3].zero_point, &self.dense2);
-        // dense2 feeds both heads, each of which lists its own live inputs.
-        let d2 = self.dense2.apply_live(&d1, a[4], true);
-        let p1 = self.policy1.live(&d2);
-        let v1 = self.value1.live(&d2);
-        let p1 = self.policy1.relu_live(&p1, a[5].zero_point, &self.policy2);
-        let v1 = self.value1.relu_live(&v1, a[6].zero_point, &self.value2);
+        // Each layer hands the next the list of its outputs away from the next's zero point,
+        // in lists filled in place.
+        let mut x_live = Live::new();
+        self.dense1.live_into(&x, &mut x_live);
+        let mut d1 = Live::new();
+        let z_next = self.dense2.input_zero;
+        self.dense1
+            .relu_live_into(&x_live, a[3].zero_point, z_next, &mut d1);
+        // dense2 feeds both heads: one list serves both when they read it with the same zero
+        // point (every network `from_f32` builds: the same activation point).
+        let (mut d2_policy, mut d2_value) = (Live::new(), Live::new());
+        let z_policy = self.policy1.input_zero;
+        self.dense2
+            .relu_live_into(&d1, a[4].zero_point, z_policy, &mut d2_policy);
+        let d2_value = if self.value1.input_zero == z_policy {
+            &d2_policy
+        } else {
+            let z_value = self.value1.input_zero;
+            self.dense2
+                .relu_live_into(&d1, a[4].zero_point, z_value, &mut d2_value);
+            &d2_value
+        };
+        let (mut p1, mut v1) = (Live::new(), Live::new());
+        let z_p2 = self.policy2.input_zero;
+        self.policy1
+            .relu_live_into(&d2_policy, a[5].zero_point, z_p2, &mut p1);
+        let z_v2 = self.value2.input_zero;
+        self.value1
+            .relu_live_into(d2_value, a[6].zero_point, z_v2, &mut v1);
         NetworkOutput {
             logits: self.policy2.dequantise_live(&p1, a[5]),
             value_logit: self.value2.dequantise_live(&v1, a[6])[0],
         }
+    }
+
+    /// The accumulators of an empty slot for [`Self::forward_padded`] (computed as the forward
+    /// pass computes a slot, so the output is the same bit for bit); `None` for a network that
+    /// does not pool accumulators (a hand-made one with a negative slot2 multiplier).
+    pub fn padding(&self) -> Option<Padding> {
+        self.pools_accumulators().then(|| {
+            let mut most = [i32::MIN; SLOT_WIDTH];
+            self.pool_slot(&EMPTY_SLOT, &mut Live::new(), &mut most);
+            most
+        })
+    }
+
+    /// Whether slot2's accumulators are max-pooled before requantising (every multiplier
+    /// non-negative: every network quantisation makes).
+    fn pools_accumulators(&self) -> bool {
+        self.slot2.multiplier.iter().all(|&m| m >= 0)
+    }
+
+    /// slot1 of one slot's features, as slot2's live inputs in `h1`.
+    #[inline(always)]
+    fn slot_hidden(&self, slot: &[f32; SLOT_FEATURES], h1: &mut Live<SLOT_WIDTH>) {
+        let a = &self.activations;
+        let x = slot.map(|v| quantize_activation(v, a[0]));
+        self.slot1.relu_live_into(
+            &self.slot1.live(&x),
+            a[1].zero_point,
+            self.slot2.input_zero,
+            h1,
+        );
+    }
+
+    /// One slot's slot2 accumulators max-pooled into `most` (`h1`: scratch).
+    #[inline(always)]
+    fn pool_slot(
+        &self,
+        slot: &[f32; SLOT_FEATURES],
+        h1: &mut Live<SLOT_WIDTH>,
+        most: &mut [i32; SLOT_WIDTH],
+    ) {
+        self.slot_hidden(slot, h1);
+        self.slot2.for_each_accumulator(h1, |c, v| {
+            if let Some(m) = most.get_mut(c) {
+                *m = (*m).max(v);
+            }
+        });
     }
 }
 
@@ -476,11 +542,27 @@ pub struct NetworkI8<'a> {
     pub params: &'a Params,
     /// The case (for ξ6).
     pub case: Case,
+    /// The network's [`Padding`], computed once for the search's thousands of passes.
+    padding: Option<Padding>,
+}
+
+impl<'a> NetworkI8<'a> {
+    /// The evaluator of `network` for `params` and `case`.
+    pub fn new(network: &'a QuantizedNetwork, params: &'a Params, case: Case) -> Self {
+        Self {
+            network,
+            params,
+            case,
+            padding: network.padding(),
+        }
+    }
 }
 
 impl Evaluator<Scene> for NetworkI8<'_> {
     fn evaluate(&mut self, state: &Scene, _legal: ActionMask) -> Evaluation {
         let f = Features::of(state, self.params, self.case);
-        self.network.forward(&f).evaluation(self.params.q_max())
+        self.network
+            .forward_padded(&f, self.padding.as_ref())
+            .evaluation(self.params.q_max())
     }
 }

@@ -218,11 +218,7 @@ impl Net {
                 params,
                 case,
             }),
-            Net::I8(q) => NetEvaluator::I8(NetworkI8 {
-                network: q,
-                params,
-                case,
-            }),
+            Net::I8(q) => NetEvaluator::I8(NetworkI8::new(q, params, case)),
         }
     }
 }

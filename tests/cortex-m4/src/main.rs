@@ -315,12 +315,14 @@ fn main() -> ! {
         if let Ok(scene) = observation(last, 0).and_then(|o| o.to_scene(model.params())) {
             let net = baked::i8_network(log::PRESET, log::CASE);
             let features = Features::of(&scene, model.params(), log::CASE);
+            // As the search's evaluator runs it (NetworkI8): the padding precomputed.
+            let padding = net.padding();
             const REPEATS: u64 = 50;
             let t0 = counter.now();
             let mut sink = 0.0f32;
             for _ in 0..REPEATS {
                 sink += core::hint::black_box(net)
-                    .forward(core::hint::black_box(&features))
+                    .forward_padded(core::hint::black_box(&features), padding.as_ref())
                     .value_logit;
             }
             let t1 = counter.now();
