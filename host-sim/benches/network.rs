@@ -58,6 +58,12 @@ fn forward(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("i8", filled), &f, |b, f| {
             b.iter(|| q.forward(black_box(f)))
         });
+        // As the search's evaluator (`NetworkI8`) runs it: the empty slot's accumulators
+        // computed once, not per pass.
+        let padding = q.padding();
+        group.bench_with_input(BenchmarkId::new("i8-deployed", filled), &f, |b, f| {
+            b.iter(|| q.forward_padded(black_box(f), padding.as_ref()))
+        });
     }
     group.finish();
 }
