@@ -362,14 +362,15 @@ pub fn decide_in<Q: LaneQueries + ?Sized>(
             &ego
         }
     };
-    let mut own = None;
-    let sides = [-1i8, 1].map(|dir| {
-        let c =
-            candidate(lanes, drivers, params, r, dir).filter(|c| c.safe_for(driver.params()))?;
-        let own = own.get_or_insert_with(|| own_lane(lanes, drivers, params, r, me.half_lane / 2));
-        Some(c.surroundings(lanes, drivers, params, r, own))
-    });
-    decide_with(&sides, driver)
+    let safe =
+        |dir| candidate(lanes, drivers, params, r, dir).filter(|c| c.safe_for(driver.params()));
+    let (right, left) = (safe(-1), safe(1));
+    if right.is_none() && left.is_none() {
+        return None;
+    }
+    let own = own_lane(lanes, drivers, params, r, me.half_lane / 2);
+    let whole = |c: Option<Candidate>| c.map(|c| c.surroundings(lanes, drivers, params, r, &own));
+    decide_with(&[whole(right), whole(left)], driver)
 }
 
 /// MOBIL's decision from precomputed surroundings ([`both_sides`]) for `driver`: the wanted
