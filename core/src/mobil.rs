@@ -86,6 +86,13 @@ pub struct Surroundings {
     ties_left: bool,
 }
 
+/// MOBIL's safety criterion for a change by `driver`: the new follower (if any) would not brake
+/// harder than the changing driver's `b_safe` (`ã_n > −b_safe`, `new_follower_accel = ã_n`),
+/// and on the `authors` preset the target lane has `room`.
+fn safe(room: bool, new_follower_accel: Option<f32>, driver: &DriverParams) -> bool {
+    room && new_follower_accel.is_none_or(|a| a > -driver.b_safe)
+}
+
 /// Clearance beyond one car length that the authors' MOBIL wants to the new leader and follower,
 /// now and after one step at constant speeds (`MOBIL.jl`, `is_lanechange_dangerous`: 0.5 m).
 pub const AUTHORS_LANE_CHANGE_CLEARANCE: f32 = 0.5;
@@ -233,7 +240,7 @@ fn candidate<Q: LaneQueries + ?Sized>(
 impl Candidate {
     /// The safety criterion of [`Surroundings::evaluate`] for `driver`.
     fn safe_for(&self, driver: &DriverParams) -> bool {
-        self.room && self.new_follower_accel.is_none_or(|a| a > -driver.b_safe)
+        safe(self.room, self.new_follower_accel, driver)
     }
 
     /// The whole [`Surroundings`]: adds the followers' gain (the new follower's `a_n` towards
@@ -303,7 +310,7 @@ impl Surroundings {
             driver.politeness
         };
         LaneChangeEvaluation {
-            safe: self.room && self.new_follower_accel.is_none_or(|a| a > -driver.b_safe),
+            safe: safe(self.room, self.new_follower_accel, driver),
             incentive: a_e_new - a_e + politeness * self.follower_gain,
             threshold: driver.a_threshold,
         }
