@@ -5,8 +5,8 @@
 //! then rounds to `f32`. A Cortex-M4F has no `f64` hardware, so each of its dozen `f64`
 //! operations is a generic soft-float call, and the normals of the acceleration noise and of
 //! the particle filter were one of the largest costs of a step there. This module evaluates the
-//! same reduction and the same polynomials (libm's constants) in signed Q62 fixed point, about
-//! 2^-60 absolute, against the `f64` evaluation's 2^-53 relative; both then round to `f32`, and
+//! same reduction and the same polynomials (libm's constants, in Horner's form: fewer products)
+//! in signed Q62 fixed point, about 2^-57 absolute, against the `f64` evaluation's 2^-53; both then round to `f32`, and
 //! they can only disagree when the exact value lies within their difference of a rounding
 //! boundary. Whether that happens is settled exhaustively, not argued: a test runs every one of
 //! the 2^24 arguments `τ·u` that [`crate::Rng::uniform`] can give and requires the same bits as
@@ -27,14 +27,19 @@ const fn fixed(x: f64) -> i64 {
     (if r < 0.0 { r - 0.5 } else { r + 0.5 }) as i64
 }
 
-/// `⌊a·b / 2^62⌋` for `|a|, |b| < 2^62`, from 32-bit multiplies.
+/// `a·b / 2^62` for `|a|, |b| < 2^62`, from three 32-bit multiplies: the product of the two
+/// low words (below 2^64, i.e. 0 to 4 units of the result) is left out and replaced by its
+/// middle, one unit, so the result is within 3 units (2^-60.4) of the floor of the exact
+/// product. The polynomials below need about 2^-50, and the fourth multiply and its carry were
+/// a fifth of the cosine's instructions on the Cortex-M4; the exhaustive test
+/// (`equals_libm_on_every_argument_of_the_normals`) is what settles that the bits are libm's.
 #[inline]
 fn mul(a: i64, b: i64) -> i64 {
     let (ah, al) = (a >> 32, a & 0xffff_ffff);
     let (bh, bl) = (b >> 32, b & 0xffff_ffff);
     // |ah|, |bh| < 2^30 and al, bl < 2^32: every partial product and `mid` fit in an i64.
-    let low = (al as u64 * bl as u64) >> 32;
-    let mid = ah * bl + al * bh + low as i64;
+    // The 2^30 is one unit of the result: the dropped low product's middle.
+    let mid = ah * bl + al * bh + (1 << 30);
     ((ah * bh) << 2) + (mid >> 30)
 }
 
@@ -96,21 +101,24 @@ const PIO2_Q60: [i64; 4] = [
     (4.0 * FRAC_PI_2 * (1u64 << 60) as f64) as i64,
 ];
 
-/// libm's `k_cosf`: `((1 + z·C0) + w·C1) + (w·z)·(C2 + z·C3)`, `z = x²`, `w = z²`.
+/// libm's `k_cosf`, the polynomial `1 + C0·z + C1·z² + C2·z³ + C3·z⁴` in `z = x²` (libm sums it
+/// as `((1 + z·C0) + w·C1) + (w·z)·(C2 + z·C3)`, `w = z²`, in `f64`), here in Horner's form: the
+/// same polynomial with five products instead of seven. Both evaluations are within their
+/// rounding errors (≈ 2^-53 there, ≈ 2^-57 here) of its exact value, which is what decides the
+/// `f32` they round to.
 fn k_cosf(x: i64) -> f32 {
     let z = mul(x, x);
-    let w = mul(z, z);
-    let r = C2 + mul(z, C3);
-    to_f32(ONE + mul(z, C0) + mul(w, C1) + mul(mul(w, z), r))
+    let r = C1 + mul(z, C2 + mul(z, C3));
+    to_f32(ONE + mul(z, C0 + mul(z, r)))
 }
 
-/// libm's `k_sinf`: `(x + s·(S1 + z·S2)) + (s·w)·(S3 + z·S4)`, `z = x²`, `w = z²`, `s = z·x`.
+/// libm's `k_sinf`, the polynomial `x + S1·x³ + S2·x⁵ + S3·x⁷ + S4·x⁹` (libm: `(x + s·(S1 +
+/// z·S2)) + (s·w)·(S3 + z·S4)`, `z = x²`, `w = z²`, `s = z·x`), in Horner's form in `z`: six
+/// products instead of eight.
 fn k_sinf(x: i64) -> f32 {
     let z = mul(x, x);
-    let w = mul(z, z);
-    let r = S3 + mul(z, S4);
-    let s = mul(z, x);
-    to_f32(x + mul(s, S1 + mul(z, S2)) + mul(mul(s, w), r))
+    let r = S2 + mul(z, S3 + mul(z, S4));
+    to_f32(x + mul(mul(z, x), S1 + mul(z, r)))
 }
 
 /// `x − k·π/2` in Q62 for `0 ≤ x < 2π` (computed in Q60, where 2π fits, then rescaled).
@@ -151,15 +159,15 @@ pub fn cosf(x: f32) -> f32 {
 mod tests {
     use super::*;
 
-    /// The fixed-point product is the floor of the exact one.
+    /// The fixed-point product is within 3 units of the floor of the exact one.
     #[test]
-    fn fixed_point_product_is_exact_floor() {
+    fn fixed_point_product_is_within_three_units() {
         let mut rng = crate::Rng::from_seed(3);
         for _ in 0..100_000 {
             let a = (rng.next_u64() >> 2) as i64 * if rng.uniform() < 0.5 { -1 } else { 1 };
             let b = (rng.next_u64() >> 2) as i64 * if rng.uniform() < 0.5 { -1 } else { 1 };
             let exact = ((a as i128 * b as i128) >> Q) as i64;
-            assert_eq!(mul(a, b), exact, "{a} {b}");
+            assert!((mul(a, b) - exact).abs() <= 3, "{a} {b}");
         }
     }
 
