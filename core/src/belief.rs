@@ -407,9 +407,17 @@ impl<const M: usize> ParticleFilter<M> {
         let inv_two_var = 1.0 / (2.0 * p.sigma_vel * p.sigma_vel).max(1e-12);
         let ln_gamma_lane = libm::logf(GAMMA_LANE);
         let mut max_log = f32::NEG_INFINITY;
+        // The particles' mean for step 4, summed here in the same order as a pass of its own
+        // would (the same bits) while each particle is decoded anyway: one decoding less per
+        // particle.
+        let mut mean = [0.0f32; D];
         for k in 0..M {
+            let part = decode(&track.particles[k]);
+            for d in 0..D {
+                mean[d] += part[d] / M as f32;
+            }
             // One square root per particle for its three IDM evaluations (idm::Driver).
-            let driver = idm::Driver::new(DriverParams::from_array(decode(&track.particles[k])));
+            let driver = idm::Driver::new(DriverParams::from_array(part));
             let dir = if me.is_between_lanes() {
                 Some(me.lane_change)
             } else {
@@ -448,13 +456,7 @@ impl<const M: usize> ParticleFilter<M> {
 
         // 4. Roughen every tenth particle from a random offset.
         let (lo, hi) = bounds();
-        let mut mean = [0.0f32; D];
         let mut var = [0.0f32; D];
-        for part in track.particles.iter().map(decode) {
-            for d in 0..D {
-                mean[d] += part[d] / M as f32;
-            }
-        }
         for part in track.particles.iter().map(decode) {
             for d in 0..D {
                 let x = part[d] - mean[d];
