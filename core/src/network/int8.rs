@@ -154,14 +154,27 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
     /// from memory ([`block_sums`], then the bias: by the bias bound within ±2^31, no
     /// saturation; the integers are exact, so the order changes no bit).
     #[inline(always)]
-    fn for_each_accumulator(&self, live: &[u32], mut out: impl FnMut(usize, i32)) {
+    fn for_each_accumulator(&self, live: &[u32], out: impl FnMut(usize, i32)) {
+        self.for_each_block::<true>(live, out);
+    }
+
+    /// The bare sums `Σ w·(x − z_in)` of [`Self::for_each_accumulator`], without the bias:
+    /// what the max-pool over slots takes, adding the bias once after it.
+    #[inline(always)]
+    fn for_each_sum(&self, live: &[u32], out: impl FnMut(usize, i32)) {
+        self.for_each_block::<false>(live, out);
+    }
+
+    /// [`Self::for_each_accumulator`] (`BIASED`) or [`Self::for_each_sum`].
+    #[inline(always)]
+    fn for_each_block<const BIASED: bool>(&self, live: &[u32], mut out: impl FnMut(usize, i32)) {
         // On Arm each block's epilogue runs while its sums are in registers; on x86-64 the
         // blocks' loops run back to back into an array first (criterion: the interleaved
         // epilogue made the x86-64 pass a third slower in wall time, though not in
         // instructions).
         #[cfg(target_arch = "arm")]
         for (b, (block, biases)) in self.weight.iter().zip(self.bias.chunks(LANES)).enumerate() {
-            let sums = block_sums(block, biases, live);
+            let sums = block_sums(block, if BIASED { biases } else { &[] }, live);
             // A whole number of blocks (every layer but the heads) needs no test per lane.
             for (l, &a) in sums.iter().enumerate() {
                 let c = LANES * b + l;
@@ -171,7 +184,7 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
             }
         }
         #[cfg(not(target_arch = "arm"))]
-        for (c, &a) in self.accumulate(live).iter().enumerate() {
+        for (c, &a) in self.accumulate_blocks::<BIASED>(live).iter().enumerate() {
             out(c, a);
         }
     }
@@ -179,9 +192,16 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
     /// The accumulators `bias + Σ w·(x − z_in)` as an array, block by block ([`block_sums`]).
     #[inline]
     fn accumulate(&self, live: &[u32]) -> [i32; OUT] {
+        self.accumulate_blocks::<true>(live)
+    }
+
+    /// [`Self::accumulate`], with the biases (`BIASED`) or without.
+    #[inline]
+    fn accumulate_blocks<const BIASED: bool>(&self, live: &[u32]) -> [i32; OUT] {
         let mut acc = [0i32; OUT];
         let blocks = self.weight.iter().zip(self.bias.chunks(LANES));
         for ((block, biases), out) in blocks.zip(acc.chunks_mut(LANES)) {
+            let biases = if BIASED { biases } else { &[] };
             for (o, s) in out.iter_mut().zip(block_sums(block, biases, live)) {
                 *o = s;
             }
@@ -396,8 +416,8 @@ macro_rules! quantized_network {
 }
 with_layers!(quantized_network);
 
-/// slot2's accumulators of an empty slot ([`EMPTY_SLOT`]), as the max-pool over the slots takes
-/// them: the same for every forward pass of a network ([`QuantizedNetwork::padding`]).
+/// slot2's sums of an empty slot ([`EMPTY_SLOT`]), without the bias, as the max-pool over the
+/// slots takes them: the same for every forward pass of a network ([`QuantizedNetwork::padding`]).
 pub type Padding = [i32; SLOT_WIDTH];
 
 impl QuantizedNetwork {
@@ -422,7 +442,7 @@ impl QuantizedNetwork {
             // accumulator — 32 requantisations instead of 32 per slot, with the same bits.
             // Quantisation never makes a negative multiplier; a hand-made network with one
             // takes the plain path below.
-            // The pool starts from the padding's accumulators when they are given (the
+            // The pool starts from the padding's sums when they are given (the
             // integer max is exact in any order), else the padding is pooled as a slot.
             let precomputed = padding.filter(|_| padded);
             let mut most = precomputed.copied().unwrap_or([i32::MIN; SLOT_WIDTH]);
@@ -431,9 +451,13 @@ impl QuantizedNetwork {
             for slot in f.slots[..filled].iter().chain(pad_slot) {
                 self.pool_slot(slot, &mut h1, &mut most);
             }
+            // The pool is over the bare sums; the bias, the same for every slot, comes after
+            // it (max(s + b) = max(s) + b: one addition per channel, not one per slot).
             let z2 = a[2].zero_point;
-            for (c, q) in pooled.iter_mut().enumerate() {
-                *q = self.slot2.requantize(c, most[c], z2, true);
+            for (c, (q, &b)) in pooled.iter_mut().zip(&self.slot2.bias).enumerate() {
+                *q = self
+                    .slot2
+                    .requantize(c, most[c].saturating_add(b), z2, true);
             }
         } else {
             let mut h1 = Live::new();
@@ -486,7 +510,7 @@ impl QuantizedNetwork {
         }
     }
 
-    /// The accumulators of an empty slot for [`Self::forward_padded`] (computed as the forward
+    /// The sums of an empty slot for [`Self::forward_padded`] (computed as the forward
     /// pass computes a slot, so the output is the same bit for bit); `None` for a network that
     /// does not pool accumulators (a hand-made one with a negative slot2 multiplier).
     pub fn padding(&self) -> Option<Padding> {
@@ -516,7 +540,7 @@ impl QuantizedNetwork {
         );
     }
 
-    /// One slot's slot2 accumulators max-pooled into `most` (`h1`: scratch).
+    /// One slot's slot2 sums without the bias max-pooled into `most` (`h1`: scratch).
     #[inline(always)]
     fn pool_slot(
         &self,
@@ -525,7 +549,7 @@ impl QuantizedNetwork {
         most: &mut [i32; SLOT_WIDTH],
     ) {
         self.slot_hidden(slot, h1);
-        self.slot2.for_each_accumulator(h1, |c, v| {
+        self.slot2.for_each_sum(h1, |c, v| {
             if let Some(m) = most.get_mut(c) {
                 *m = (*m).max(v);
             }
