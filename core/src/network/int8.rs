@@ -307,17 +307,22 @@ pub const fn pair(lo: i16, hi: i16) -> Pair {
 
 /// Two weight values (−127…127) as `lo + 2^24·hi`, which fits an `i32`. A sum of such words
 /// times inputs (|d| ≤ 255), over at most [`MAX_LAYER_INPUTS`] inputs, is `L + 2^24·H` with
-/// |L| ≤ 128·127·255 < 2^23: [`unpack`] recovers both channels' sums exactly.
+/// |L| ≤ 128·127·255 < 2^23: started at [`PACKED_START`], [`unpack`] recovers both channels'
+/// sums exactly.
 pub const fn pack(lo: i16, hi: i16) -> i32 {
     lo as i32 + ((hi as i32) << 24)
 }
 
-/// `(L, H)` of a packed 64-bit sum `L + 2^24·H` with |L| < 2^23 ([`pack`]): `L` is the sign
-/// extension of the low 24 bits, and `H` the sum over 2^24 rounded to the nearest integer
-/// (`L/2^24` is within ±½).
+/// The start of a packed sum ([`pack`]): 2^23, half the low channel's 2^24, so that the low 24
+/// bits of `2^23 + L + 2^24·H` are `L + 2^23` in [0, 2^24) and the rest is `H` — no rounding to
+/// unpack, two instructions per pair fewer than from 0.
+pub const PACKED_START: i64 = 1 << 23;
+
+/// `(L, H)` of a packed 64-bit sum `PACKED_START + L + 2^24·H` with |L| < 2^23 ([`pack`],
+/// [`PACKED_START`]): `L` is the low 24 bits less 2^23, and `H` the sum shifted right by 24.
 pub const fn unpack(sum: i64) -> (i32, i32) {
-    let lo = ((sum as i32) << 8) >> 8;
-    (lo, ((sum + (1 << 23)) >> 24) as i32)
+    let lo = (sum as i32 & 0xff_ffff) - (1 << 23);
+    (lo, (sum >> 24) as i32)
 }
 
 /// `bias[l] + Σ w[l]·d` of one block's lanes over the live inputs (at most 127·255 per term:
@@ -334,7 +339,7 @@ fn block_sums<const COLS: usize>(
     {
         // Two channels per 64-bit sum: one `smlal` per weight word, half the multiplies; the
         // biases (up to 2^31) cannot share the packing and are added after it.
-        let mut packed = [0i64; LANE_PAIRS];
+        let mut packed = [PACKED_START; LANE_PAIRS];
         for &e in live {
             let column = &block[(e >> 16) as usize & (COLS - 1)];
             let d = e as u16 as i16 as i64;

@@ -299,7 +299,7 @@ mod tests {
     /// any host, so the Arm arithmetic is checked here as well as by the firmware's replay.
     #[test]
     fn packed_weight_pairs_unpack_to_both_sums() {
-        use int8::{pack, unpack};
+        use int8::{PACKED_START, pack, unpack};
         let mut state = 0x2545_f491_u32;
         let mut next = |m: i32| {
             state ^= state << 13;
@@ -315,7 +315,7 @@ mod tests {
         ];
         for round in 0..2000 {
             let n = if round < 4 { 128 } else { 1 + (round % 128) };
-            let (mut lo_sum, mut hi_sum, mut packed) = (0i32, 0i32, 0i64);
+            let (mut lo_sum, mut hi_sum, mut packed) = (0i32, 0i32, PACKED_START);
             for _ in 0..n {
                 let (lo, hi, d) = match extremes.get(round) {
                     Some(&e) => e,
