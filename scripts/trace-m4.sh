@@ -18,7 +18,7 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 main=tests/cortex-m4/src/main.rs
 case "${1:-}" in
-  forward) symbol="QuantizedNetwork14forward_padded17h"; marker="One int8 forward pass on the densest scene" ;;
+  forward) symbol="QuantizedNetwork14forward_padded17h"; marker="probe_scene(&counter, \"densest scene\", last);" ;;
   g-step) symbol="GenerativeModel9step_rest17h"; marker="let g0 = counter.now();" ;;
   *) echo "usage: scripts/trace-m4.sh forward|g-step" >&2; exit 2 ;;
 esac

@@ -9,8 +9,9 @@
 //! ecu` does, compares the decision bit for bit with the recorded one (action, π and root value
 //! by their bits, visits, iterations, nodes — or the same refusal message), and counts the
 //! instructions of each part. Then it runs the host's constructed worst cases (all 20 vehicles in
-//! sensor range, lane changes everywhere, a degenerate belief) and one int8 forward pass, and
-//! reports the stack high-water mark. It exits non-zero (semihosting) on any mismatch.
+//! sensor range, lane changes everywhere, a degenerate belief), one int8 forward pass and one G
+//! step on the densest scene and on a typical replayed frame, and reports the stack high-water
+//! mark. It exits non-zero (semihosting) on any mismatch.
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
@@ -309,62 +310,19 @@ fn main() -> ! {
         );
     }
 
-    // One int8 forward pass on the densest scene, averaged over repeats.
+    // One int8 forward pass and one G step on the densest scene (first: scripts/trace-m4.sh
+    // traces the first forward pass after this line), then on a typical replayed frame (the
+    // drive's median number of vehicles within the log), averaged over repeats.
     if let Some(last) = log::WORST.first().and_then(|w| w.steps.last()) {
-        let model = GenerativeModel::preset(log::PRESET, log::CASE);
-        if let Ok(scene) = observation(last, 0).and_then(|o| o.to_scene(model.params())) {
-            let net = baked::i8_network(log::PRESET, log::CASE);
-            let features = Features::of(&scene, model.params(), log::CASE);
-            // As the search's evaluator runs it (NetworkI8): the padding precomputed.
-            let padding = net.padding();
-            const REPEATS: u64 = 50;
-            let t0 = counter.now();
-            let mut sink = 0.0f32;
-            for _ in 0..REPEATS {
-                sink += core::hint::black_box(net)
-                    .forward_padded(core::hint::black_box(&features), padding.as_ref())
-                    .value_logit;
-            }
-            let t1 = counter.now();
-            let f0 = counter.now();
-            for _ in 0..REPEATS {
-                sink +=
-                    Features::of(core::hint::black_box(&scene), model.params(), log::CASE).ego[0];
-            }
-            let f1 = counter.now();
-            core::hint::black_box(sink);
-            hprintln!(
-                "one int8 forward pass, {} cars: {} instructions (features: {})",
-                scene.others.len(),
-                (t1 - t0) / REPEATS,
-                (f1 - f0) / REPEATS
-            );
-            // One step of the generative model on the same scene with normal drivers (what
-            // an expansion costs besides the network), minus the scene copy it starts from.
-            let mut drivers = Drivers::default();
-            for _ in 0..scene.others.len() {
-                let _ = drivers.push(DriverParams::NORMAL);
-            }
-            let mut rng = Rng::from_seed(3);
-            let g0 = counter.now();
-            for _ in 0..REPEATS {
-                let mut s = core::hint::black_box(&scene).clone();
-                let t = model.step_unchecked(&mut s, &drivers, Action::Keep, &mut rng);
-                sink += t.reward + s.ego.x;
-            }
-            let g1 = counter.now();
-            for _ in 0..REPEATS {
-                let s = core::hint::black_box(&scene).clone();
-                sink += core::hint::black_box(&s).ego.x;
-            }
-            let g2 = counter.now();
-            core::hint::black_box(sink);
-            hprintln!(
-                "one G step, {} cars: {} instructions",
-                scene.others.len(),
-                ((g1 - g0).saturating_sub(g2 - g1)) / REPEATS
-            );
-        }
+        probe_scene(&counter, "densest scene", last);
+    }
+    let mut counts: Vec<usize, MAX_FRAMES> =
+        log::FRAMES.iter().map(|f| f.obs.vehicles.len()).collect();
+    counts.sort_unstable();
+    if let Some(&median) = counts.get(counts.len() / 2)
+        && let Some(f) = log::FRAMES.iter().find(|f| f.obs.vehicles.len() == median)
+    {
+        probe_scene(&counter, "typical replayed frame", &f.obs);
     }
 
     hprintln!(
@@ -413,4 +371,64 @@ fn finish(ok: bool) -> ! {
 fn panic(info: &core::panic::PanicInfo) -> ! {
     hprintln!("panic: {}", info);
     finish(false)
+}
+
+/// One int8 forward pass (as the search's evaluator runs it, the padding precomputed) and one
+/// step of the generative model with normal drivers on the scene of `obs`, each averaged over
+/// repeats, printed as instructions.
+fn probe_scene(counter: &Counter, what: &str, obs: &Obs) {
+    let model = GenerativeModel::preset(log::PRESET, log::CASE);
+    let Ok(scene) = observation(obs, 0).and_then(|o| o.to_scene(model.params())) else {
+        return;
+    };
+    let net = baked::i8_network(log::PRESET, log::CASE);
+    let features = Features::of(&scene, model.params(), log::CASE);
+    let padding = net.padding();
+    const REPEATS: u64 = 50;
+    let t0 = counter.now();
+    let mut sink = 0.0f32;
+    for _ in 0..REPEATS {
+        sink += core::hint::black_box(net)
+            .forward_padded(core::hint::black_box(&features), padding.as_ref())
+            .value_logit;
+    }
+    let t1 = counter.now();
+    let f0 = counter.now();
+    for _ in 0..REPEATS {
+        sink += Features::of(core::hint::black_box(&scene), model.params(), log::CASE).ego[0];
+    }
+    let f1 = counter.now();
+    core::hint::black_box(sink);
+    hprintln!(
+        "one int8 forward pass, {} cars ({}): {} instructions (features: {})",
+        scene.others.len(),
+        what,
+        (t1 - t0) / REPEATS,
+        (f1 - f0) / REPEATS
+    );
+    // What an expansion costs besides the network, minus the scene copy it starts from.
+    let mut drivers = Drivers::default();
+    for _ in 0..scene.others.len() {
+        let _ = drivers.push(DriverParams::NORMAL);
+    }
+    let mut rng = Rng::from_seed(3);
+    let g0 = counter.now();
+    for _ in 0..REPEATS {
+        let mut s = core::hint::black_box(&scene).clone();
+        let t = model.step_unchecked(&mut s, &drivers, Action::Keep, &mut rng);
+        sink += t.reward + s.ego.x;
+    }
+    let g1 = counter.now();
+    for _ in 0..REPEATS {
+        let s = core::hint::black_box(&scene).clone();
+        sink += core::hint::black_box(&s).ego.x;
+    }
+    let g2 = counter.now();
+    core::hint::black_box(sink);
+    hprintln!(
+        "one G step, {} cars ({}): {} instructions",
+        scene.others.len(),
+        what,
+        ((g1 - g0).saturating_sub(g2 - g1)) / REPEATS
+    );
 }
