@@ -33,7 +33,7 @@ use zerodrive_core::network::Features;
 use zerodrive_core::network::baked;
 use zerodrive_core::observation::{Observation, ObservedVehicle};
 use zerodrive_core::params::DriverParams;
-use zerodrive_core::scene::Drivers;
+use zerodrive_core::scene::{Drivers, N_MAX};
 use zerodrive_core::search::{Budget, Decision, NoClock};
 use zerodrive_core::{AccState, Action, Error, GenerativeModel, Rng, VehicleState};
 
@@ -316,12 +316,19 @@ fn main() -> ! {
     if let Some(last) = log::WORST.first().and_then(|w| w.steps.last()) {
         probe_scene(&counter, "densest scene", last);
     }
-    let mut counts: Vec<usize, MAX_FRAMES> =
-        log::FRAMES.iter().map(|f| f.obs.vehicles.len()).collect();
-    counts.sort_unstable();
-    if let Some(&median) = counts.get(counts.len() / 2)
-        && let Some(f) = log::FRAMES.iter().find(|f| f.obs.vehicles.len() == median)
-    {
+    // The median by a histogram of the counts (at most N_MAX vehicles): no sort linked in.
+    let mut histogram = [0usize; N_MAX + 1];
+    for f in log::FRAMES.iter() {
+        if let Some(h) = histogram.get_mut(f.obs.vehicles.len()) {
+            *h += 1;
+        }
+    }
+    let mut below = 0;
+    let median = histogram.iter().position(|&h| {
+        below += h;
+        2 * below > log::FRAMES.len()
+    });
+    if let Some(f) = median.and_then(|m| log::FRAMES.iter().find(|f| f.obs.vehicles.len() == m)) {
         probe_scene(&counter, "typical replayed frame", &f.obs);
     }
 
