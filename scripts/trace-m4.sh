@@ -8,8 +8,10 @@
 # at translation-block boundaries), this counts every instruction of that one call (the total is
 # the firmware's own count of it, less the probe loop's overhead), in a few minutes of host time.
 #
-#   scripts/trace-m4.sh forward   # one int8 forward pass, 20 cars (the firmware's probe)
-#   scripts/trace-m4.sh g-step    # one step of the generative model, 20 cars (step_rest)
+#   scripts/trace-m4.sh forward           # one int8 forward pass, 20 cars (the firmware's probe)
+#   scripts/trace-m4.sh g-step            # one step of the generative model, 20 cars (step_rest)
+#   scripts/trace-m4.sh forward-typical   # the same on the typical replayed frame's scene
+#   scripts/trace-m4.sh g-step-typical    # (the drive's median vehicle count; what the median costs)
 #
 # Prints the lines by instructions, and the instruction mnemonics by count. Installs
 # gdb-multiarch with apt-get if it is missing. Run scripts/target-m4.sh first.
@@ -17,10 +19,18 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 main=tests/cortex-m4/src/main.rs
+# gdb stops at the marker's line, then at the first call of the symbol after it: the densest
+# scene's probe comes first, the typical frame's second (tests/cortex-m4/src/main.rs).
+densest='probe_scene(&counter, "densest scene", last);'
+typical='probe_scene(&counter, "typical replayed frame", &f.obs);'
+forward="QuantizedNetwork14forward_padded17h"
+g_step="GenerativeModel9step_rest17h"
 case "${1:-}" in
-  forward) symbol="QuantizedNetwork14forward_padded17h"; marker="probe_scene(&counter, \"densest scene\", last);" ;;
-  g-step) symbol="GenerativeModel9step_rest17h"; marker="let g0 = counter.now();" ;;
-  *) echo "usage: scripts/trace-m4.sh forward|g-step" >&2; exit 2 ;;
+  forward) symbol=$forward; marker=$densest ;;
+  g-step) symbol=$g_step; marker=$densest ;;
+  forward-typical) symbol=$forward; marker=$typical ;;
+  g-step-typical) symbol=$g_step; marker=$typical ;;
+  *) echo "usage: scripts/trace-m4.sh forward|g-step|forward-typical|g-step-typical" >&2; exit 2 ;;
 esac
 . scripts/m4-gdb.sh
 address=$(arm-none-eabi-nm "$elf" | grep "$symbol" | grep -v closure | awk '{print $1}' | head -1)
