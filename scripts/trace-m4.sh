@@ -12,6 +12,9 @@
 #   scripts/trace-m4.sh g-step            # one step of the generative model, 20 cars (step_rest)
 #   scripts/trace-m4.sh forward-typical   # the same on the typical replayed frame's scene
 #   scripts/trace-m4.sh g-step-typical    # (the drive's median vehicle count; what the median costs)
+#   scripts/trace-m4.sh iteration         # one whole MCTS iteration of the replayed drive: from
+#                                         # the 1001st network call of its first decision to the
+#                                         # next (selection, G step, copies, network, backup)
 #
 # Prints the lines by instructions, and the instruction mnemonics by count. Installs
 # gdb-multiarch with apt-get if it is missing. Run scripts/target-m4.sh first.
@@ -25,12 +28,16 @@ densest='probe_scene(&counter, "densest scene", last);'
 typical='probe_scene(&counter, "typical replayed frame", &f.obs);'
 forward="QuantizedNetwork14forward_padded17h"
 g_step="GenerativeModel9step_rest17h"
+# By default one call is traced, to its return; `skip` calls are passed over first, and with
+# `to_next` the trace runs to the symbol's next call instead (one iteration per network call).
+skip=0; to_next=False
 case "${1:-}" in
+  iteration) symbol=$forward; marker='let observed = observation(&f.obs, f.step)'; skip=1000; to_next=True ;;
   forward) symbol=$forward; marker=$densest ;;
   g-step) symbol=$g_step; marker=$densest ;;
   forward-typical) symbol=$forward; marker=$typical ;;
   g-step-typical) symbol=$g_step; marker=$typical ;;
-  *) echo "usage: scripts/trace-m4.sh forward|g-step|forward-typical|g-step-typical" >&2; exit 2 ;;
+  *) echo "usage: scripts/trace-m4.sh forward|g-step|forward-typical|g-step-typical|iteration" >&2; exit 2 ;;
 esac
 . scripts/m4-gdb.sh
 address=$(arm-none-eabi-nm "$elf" | grep "$symbol" | grep -v closure | awk '{print $1}' | head -1)
@@ -44,21 +51,24 @@ gdb.execute("break main.rs:$line")
 gdb.execute("continue")
 gdb.execute("delete")
 gdb.execute("break *0x$address")
+if $skip:
+    gdb.execute("ignore \$bpnum $skip")
 gdb.execute("continue")
 gdb.execute("delete")
 ret = int(gdb.parse_and_eval("\$lr")) & ~1
+stop = 0x$address if $to_next else ret
 with open("$work/pcs", "w") as out:
-    for _ in range(2_000_000):
+    for k in range(2_000_000):
         pc = int(gdb.parse_and_eval("\$pc"))
         out.write("%x\n" % pc)
-        if pc == ret:
+        if pc == stop and k > 0:
             break
         gdb.execute("stepi", to_string=True)
 gdb.execute("kill")
 PY
 start_qemu
 gdb-multiarch -q -batch -x "$work/trace.py" "$elf" > "$work/gdb.log" 2>&1 || true
-# The last counter is the return address, outside the call.
+# The last counter is the return address (or the next call's first instruction), outside.
 total=$(($(wc -l < "$work/pcs") - 1))
 echo "$1: $total instructions in one call (firmware $elf)"
 head -n "$total" "$work/pcs" | sort | uniq -c | awk '{print $2, $1}' > "$work/hist"
@@ -79,7 +89,7 @@ for l in open(f"{work}/lines").read().splitlines():
 # Functions the counters fall in (symbols the linker kept: what is not inlined).
 symbols = sorted(
     (int(a, 16), name)
-    for a, kind, name in (l.split(None, 2) for l in open(f"{work}/syms") if len(l.split()) == 3)
+    for a, kind, name in (l.split(None, 2) for l in open(f"{work}/syms") if len(l.split(None, 2)) == 3)
     if kind in "tT"
 )
 starts = [a for a, _ in symbols]
