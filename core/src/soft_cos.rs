@@ -6,9 +6,9 @@
 //! operations is a generic soft-float call, and the normals of the acceleration noise and of
 //! the particle filter were one of the largest costs of a step there. This module evaluates the
 //! same reduction and the same polynomials (libm's constants, in Horner's form: fewer products)
-//! in signed Q62 fixed point, about 2^-57 absolute, against the `f64` evaluation's 2^-53; both then round to `f32`, and
-//! they can only disagree when the exact value lies within their difference of a rounding
-//! boundary. Whether that happens is settled exhaustively, not argued: a test runs every one of
+//! in signed Q62 fixed point, about 2^-57 absolute, against the `f64` evaluation's 2^-53; both
+//! then round to `f32`, and they can only disagree when the exact value lies within their
+//! difference of a rounding boundary. Whether that happens is settled exhaustively, not argued: a test runs every one of
 //! the 2^24 arguments `τ·u` that [`crate::Rng::uniform`] can give and requires the same bits as
 //! `libm::cosf` for each. Any other argument goes to `libm::cosf` itself.
 
