@@ -19,6 +19,12 @@
 //!    standard deviation is added to 10 % of the particles (every tenth, from a random offset),
 //!    clipped to the timid–aggressive range, against particle deprivation.
 //!
+//! **Work.** Everything in steps 2–4 but the noise is a function of the particle alone, and
+//! low-variance resampling writes the copies of a particle next to each other, so a copy of the
+//! particle before it reuses that one's decoding, MOBIL decision and IDM acceleration (and its
+//! share of the mean and the variance): the same bits, less work the fewer distinct particles
+//! survive resampling — and no less than before when they are all distinct.
+//!
 //! **Storage.** A particle is kept as eight `u16`s, each parameter a fixed-point fraction of its
 //! timid–aggressive range (resolution 1/65 535 of the range, e.g. 0.17 mm/s of `v_set`). Every
 //! particle lies in that range anyway (the prior samples inside it, roughening clips to it), so
@@ -411,24 +417,31 @@ impl<const M: usize> ParticleFilter<M> {
         // would (the same bits) while each particle is decoded anyway: one decoding less per
         // particle.
         let mut mean = [0.0f32; D];
+        // Everything but the noise is a function of the particle alone: a copy of the particle
+        // before it reuses its decoding, lane decision and IDM acceleration (`Copies`).
+        let mut copies = Copies::new();
         for k in 0..M {
-            let part = decode(&track.particles[k]);
+            let (share, predicted_lane, a_idm) = copies.of(&track.particles[k], |q| {
+                let part = decode(q);
+                // One square root per particle for its three IDM evaluations (idm::Driver).
+                let driver = idm::Driver::new(DriverParams::from_array(part));
+                let dir = if me.is_between_lanes() {
+                    Some(me.lane_change)
+                } else {
+                    mobil::decide_with(&sides, &driver)
+                };
+                let (predicted_lane, leader) = match dir.map(i8::signum) {
+                    Some(-1) => right,
+                    Some(1) => left,
+                    _ => stay,
+                };
+                let share = part.map(|x| x / M as f32);
+                (share, predicted_lane, driver.acceleration(me.v, leader))
+            });
             for d in 0..D {
-                mean[d] += part[d] / M as f32;
+                mean[d] += share[d];
             }
-            // One square root per particle for its three IDM evaluations (idm::Driver).
-            let driver = idm::Driver::new(DriverParams::from_array(part));
-            let dir = if me.is_between_lanes() {
-                Some(me.lane_change)
-            } else {
-                mobil::decide_with(&sides, &driver)
-            };
-            let (predicted_lane, leader) = match dir.map(i8::signum) {
-                Some(-1) => right,
-                Some(1) => left,
-                _ => stay,
-            };
-            let a = driver.acceleration(me.v, leader) + p.sigma_vel / p.dt * rng.normal();
+            let a = a_idm + p.sigma_vel / p.dt * rng.normal();
             let (_, v_pred) = integrate(me.v, a.max(-p.b_max), p.dt);
             let dv = observed.v - v_pred;
             let mut log_w = -dv * dv * inv_two_var;
@@ -457,10 +470,17 @@ impl<const M: usize> ParticleFilter<M> {
         // 4. Roughen every tenth particle from a random offset.
         let (lo, hi) = bounds();
         let mut var = [0.0f32; D];
-        for part in track.particles.iter().map(decode) {
+        let mut copies = Copies::new();
+        for q in &track.particles {
+            let terms: [f32; D] = copies.of(q, |q| {
+                let part = decode(q);
+                core::array::from_fn(|d| {
+                    let x = part[d] - mean[d];
+                    x * x / (M.max(2) - 1) as f32
+                })
+            });
             for d in 0..D {
-                let x = part[d] - mean[d];
-                var[d] += x * x / (M.max(2) - 1) as f32;
+                var[d] += terms[d];
             }
         }
         let offset = rng.below(ROUGHEN_EVERY as u32) as usize;
@@ -475,6 +495,42 @@ impl<const M: usize> ParticleFilter<M> {
             k += ROUGHEN_EVERY;
         }
     }
+}
+
+/// The last value of a function of a particle, for the runs of copies that low-variance
+/// resampling makes: it writes the copies of one particle next to each other, so a particle equal
+/// to the one before it gets that one's value back instead of a second evaluation. The function
+/// is deterministic, so the value is the same bits either way; what is saved is the work, which
+/// is why a belief update costs less the fewer distinct particles survive resampling (and no
+/// less than before when all of them are distinct: one comparison more per particle).
+struct Copies<T> {
+    last: Option<(Particle, T)>,
+}
+
+impl<T: Copy> Copies<T> {
+    const fn new() -> Self {
+        Self { last: None }
+    }
+
+    /// `f(q)`, or the last value when `q` equals the last particle asked for.
+    #[inline(always)]
+    fn of(&mut self, q: &Particle, f: impl FnOnce(&Particle) -> T) -> T {
+        match self.last {
+            Some((ref r, v)) if same(r, q) => v,
+            _ => {
+                let v = f(q);
+                self.last = Some((*q, v));
+                v
+            }
+        }
+    }
+}
+
+/// `a == b`, without an early exit: on the Cortex-M4F the array comparison is a `memcmp` call,
+/// which costs more than it saves here.
+#[inline(always)]
+fn same(a: &Particle, b: &Particle) -> bool {
+    a.iter().zip(b).fold(0, |diff, (x, y)| diff | (x ^ y)) == 0
 }
 
 /// Per-parameter lower and upper ends of the timid–aggressive range.
@@ -492,6 +548,26 @@ fn bounds() -> ([f32; D], [f32; D]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn copies_evaluate_once_per_run_of_equal_particles() {
+        let a = encode(DriverParams::TIMID.to_array());
+        let b = encode(DriverParams::NORMAL.to_array());
+        let mut changed = a;
+        changed[D - 1] ^= 1;
+        let mut copies = Copies::new();
+        let mut calls = 0;
+        let mut f = |q: &Particle| {
+            calls += 1;
+            q[D - 1]
+        };
+        let got: [u16; 6] = [a, a, b, b, changed, a].map(|q| copies.of(&q, &mut f));
+        let want = [a, a, b, b, changed, a].map(|q| q[D - 1]);
+        assert_eq!(got, want);
+        // a, b, changed (one bit in the last parameter), a again: four runs.
+        assert_eq!(calls, 4);
+        assert!(same(&a, &a) && !same(&a, &changed) && !same(&a, &b));
+    }
 
     #[test]
     fn fixed_point_particles_round_trip_within_resolution() {

@@ -153,4 +153,13 @@ fn authors_results_reproduce() {
         search(BeliefMode::Omniscient),
         1,
     );
+    // And with the particle filter, the deployed belief.
+    rerun_on(
+        Preset::Authors,
+        "authors/mcts-nn-exit-pf-i8-n2000.json",
+        Case::Exit,
+        AgentKind::MctsNn,
+        search(BeliefMode::Pf),
+        2,
+    );
 }
