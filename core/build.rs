@@ -81,7 +81,10 @@ fn emit_case(
         ranges.join(",")
     );
 
-    // Quantise exactly as QuantizedNetwork::from_f32 does, with the same arithmetic.
+    // Quantise exactly as QuantizedNetwork::from_f32 does, with the same arithmetic, in the
+    // blocks of the target's LANES (this script's own cfg is the host's).
+    let arm = std::env::var("CARGO_CFG_TARGET_ARCH").is_ok_and(|a| a == "arm");
+    let lanes = quantize::lanes(arm);
     let acts: Vec<quantize::ActivationQuant> = file
         .calibration
         .iter()
@@ -126,14 +129,14 @@ fn emit_case(
                 0
             }
         };
-        let blocks: Vec<String> = (0..o.div_ceil(quantize::LANES))
+        let blocks: Vec<String> = (0..o.div_ceil(lanes))
             .map(|b| {
                 // Padded to a power of two, as QDense's COLS.
                 let columns: Vec<String> = (0..inp.next_power_of_two())
                     .map(|i| {
-                        let ps: Vec<String> = (0..quantize::LANES / 2)
+                        let ps: Vec<String> = (0..lanes / 2)
                             .map(|j| {
-                                let c = quantize::LANES * b + 2 * j;
+                                let c = lanes * b + 2 * j;
                                 format!("pair({},{})", at(c, i), at(c + 1, i))
                             })
                             .collect();

@@ -20,10 +20,12 @@
 //!    clipped to the timid–aggressive range, against particle deprivation.
 //!
 //! **Work.** Everything in steps 2–4 but the noise is a function of the particle alone, and
-//! low-variance resampling writes the copies of a particle next to each other, so a copy of the
-//! particle before it reuses that one's decoding, MOBIL decision and IDM acceleration (and its
-//! share of the mean and the variance): the same bits, less work the fewer distinct particles
-//! survive resampling — and no less than before when they are all distinct.
+//! low-variance resampling draws the copies of a particle one after the other — of one particle
+//! drawn again, and of particles that were already copies of each other (not roughened) — so a
+//! particle equal to the one before it reuses that one's decoding, MOBIL decision and IDM
+//! acceleration (and its shares of the mean and the variance): the same bits, less work the
+//! fewer distinct particles there are, and one comparison per particle more when all of them are
+//! distinct (the reseeding worst case).
 //!
 //! **Storage.** A particle is kept as eight `u16`s, each parameter a fixed-point fraction of its
 //! timid–aggressive range (resolution 1/65 535 of the range, e.g. 0.17 mm/s of `v_set`). Every
@@ -418,10 +420,11 @@ impl<const M: usize> ParticleFilter<M> {
         // particle.
         let mut mean = [0.0f32; D];
         // Everything but the noise is a function of the particle alone: a copy of the particle
-        // before it reuses its decoding, lane decision and IDM acceleration (`Copies`).
-        let mut copies = Copies::new();
-        for k in 0..M {
-            let (share, predicted_lane, a_idm) = copies.of(&track.particles[k], |q| {
+        // before it keeps that one's values (the module doc's "Work").
+        let (mut share, mut predicted_lane, mut a_idm) = ([0.0f32; D], stay.0, 0.0f32);
+        let mut before: Option<&Particle> = None;
+        for (k, q) in track.particles.iter().enumerate() {
+            if !before.is_some_and(|b| same(b, q)) {
                 let part = decode(q);
                 // One square root per particle for its three IDM evaluations (idm::Driver).
                 let driver = idm::Driver::new(DriverParams::from_array(part));
@@ -430,14 +433,16 @@ impl<const M: usize> ParticleFilter<M> {
                 } else {
                     mobil::decide_with(&sides, &driver)
                 };
-                let (predicted_lane, leader) = match dir.map(i8::signum) {
+                let (lane, leader) = match dir.map(i8::signum) {
                     Some(-1) => right,
                     Some(1) => left,
                     _ => stay,
                 };
-                let share = part.map(|x| x / M as f32);
-                (share, predicted_lane, driver.acceleration(me.v, leader))
-            });
+                share = part.map(|x| x / M as f32);
+                predicted_lane = lane;
+                a_idm = driver.acceleration(me.v, leader);
+            }
+            before = Some(q);
             for d in 0..D {
                 mean[d] += share[d];
             }
@@ -470,15 +475,17 @@ impl<const M: usize> ParticleFilter<M> {
         // 4. Roughen every tenth particle from a random offset.
         let (lo, hi) = bounds();
         let mut var = [0.0f32; D];
-        let mut copies = Copies::new();
+        let mut terms = [0.0f32; D];
+        let mut before: Option<&Particle> = None;
         for q in &track.particles {
-            let terms: [f32; D] = copies.of(q, |q| {
+            if !before.is_some_and(|b| same(b, q)) {
                 let part = decode(q);
-                core::array::from_fn(|d| {
+                terms = core::array::from_fn(|d| {
                     let x = part[d] - mean[d];
                     x * x / (M.max(2) - 1) as f32
-                })
-            });
+                });
+            }
+            before = Some(q);
             for d in 0..D {
                 var[d] += terms[d];
             }
@@ -497,40 +504,12 @@ impl<const M: usize> ParticleFilter<M> {
     }
 }
 
-/// The last value of a function of a particle, for the runs of copies that low-variance
-/// resampling makes: it writes the copies of one particle next to each other, so a particle equal
-/// to the one before it gets that one's value back instead of a second evaluation. The function
-/// is deterministic, so the value is the same bits either way; what is saved is the work, which
-/// is why a belief update costs less the fewer distinct particles survive resampling (and no
-/// less than before when all of them are distinct: one comparison more per particle).
-struct Copies<T> {
-    last: Option<(Particle, T)>,
-}
-
-impl<T: Copy> Copies<T> {
-    const fn new() -> Self {
-        Self { last: None }
-    }
-
-    /// `f(q)`, or the last value when `q` equals the last particle asked for.
-    #[inline(always)]
-    fn of(&mut self, q: &Particle, f: impl FnOnce(&Particle) -> T) -> T {
-        match self.last {
-            Some((ref r, v)) if same(r, q) => v,
-            _ => {
-                let v = f(q);
-                self.last = Some((*q, v));
-                v
-            }
-        }
-    }
-}
-
 /// `a == b`, without an early exit: on the Cortex-M4F the array comparison is a `memcmp` call,
 /// which costs more than it saves here.
 #[inline(always)]
 fn same(a: &Particle, b: &Particle) -> bool {
-    a.iter().zip(b).fold(0, |diff, (x, y)| diff | (x ^ y)) == 0
+    let word = |q: &Particle, i: usize| q[2 * i] as u32 | (q[2 * i + 1] as u32) << 16;
+    (0..D / 2).fold(0, |diff, i| diff | (word(a, i) ^ word(b, i))) == 0
 }
 
 /// Per-parameter lower and upper ends of the timid–aggressive range.
@@ -550,23 +529,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn copies_evaluate_once_per_run_of_equal_particles() {
-        let a = encode(DriverParams::TIMID.to_array());
-        let b = encode(DriverParams::NORMAL.to_array());
-        let mut changed = a;
-        changed[D - 1] ^= 1;
-        let mut copies = Copies::new();
-        let mut calls = 0;
-        let mut f = |q: &Particle| {
-            calls += 1;
-            q[D - 1]
-        };
-        let got: [u16; 6] = [a, a, b, b, changed, a].map(|q| copies.of(&q, &mut f));
-        let want = [a, a, b, b, changed, a].map(|q| q[D - 1]);
-        assert_eq!(got, want);
-        // a, b, changed (one bit in the last parameter), a again: four runs.
-        assert_eq!(calls, 4);
-        assert!(same(&a, &a) && !same(&a, &changed) && !same(&a, &b));
+    fn same_compares_every_parameter() {
+        let a = encode(DriverParams::NORMAL.to_array());
+        assert!(same(&a, &a.clone()));
+        for d in 0..D {
+            let mut b = a;
+            b[d] ^= 1 << (d % 16);
+            assert!(!same(&a, &b), "parameter {d}");
+        }
     }
 
     #[test]

@@ -356,7 +356,8 @@ mod tests {
                 scale: 0.021,
                 zero_point: z_out,
             };
-            let q: QDense<11, 5, 2, 8> = QDense::from_dense(&d, input, Some(out));
+            let q: QDense<11, 5, { 11usize.div_ceil(super::quantize::LANES) }, 8> =
+                QDense::from_dense(&d, input, Some(out));
             let (mut w8, mut b, mut m, mut r, mut sc) =
                 ([0i8; 55], [0i32; 11], [0i32; 11], [0i32; 11], [0f32; 11]);
             quantize_layer(

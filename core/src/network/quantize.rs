@@ -146,11 +146,21 @@ pub fn requantize(acc: i32, m0: i32, r: i32) -> i32 {
     v.clamp(i32::MIN as i64, i32::MAX as i64) as i32
 }
 
-/// Output channels per block of a quantised layer (`int8::QDense`): the accumulators that one
-/// pass over the inputs keeps in registers (eight = four pairs of 16-bit weights; a Cortex-M4
-/// has about a dozen general registers to spare). The weights' layout depends on it, so
-/// `core/build.rs` reads it here.
-pub const LANES: usize = 8;
+/// Output channels per block of a quantised layer (`int8::QDense`) on the target being built
+/// ([`lanes`]). The weights' layout depends on it, so `core/build.rs` takes it from [`lanes`]
+/// for the target it bakes the weights for (its own `cfg` is the host's).
+pub const LANES: usize = lanes(cfg!(target_arch = "arm"));
+
+/// Output channels per block on 32-bit Arm (`arm`) or elsewhere: the accumulators that one pass
+/// over the inputs keeps in registers. On Arm eight, four 64-bit `smlal` sums of two channels
+/// each (a Cortex-M4 has about a dozen general registers to spare; 4 and 6 were measured and
+/// were slower). Elsewhere 32: eight 128-bit vectors of `i32` lanes, within x86-64's sixteen
+/// vector registers, so that each live input's column and multiplier are loaded once per 32
+/// channels instead of once per 8 (callgrind: 147.5 → 130.9 M instructions for the 2000
+/// iterations of `scripts/callgrind.sh`; the integers are the same either way).
+pub const fn lanes(arm: bool) -> usize {
+    if arm { 8 } else { 32 }
+}
 
 /// The total right shift `s = 31 + clamp(r, −31, 31)` of [`requantize`] and its rounding half
 /// `2^(s−1)` (0 when `s = 0`), computed once per channel instead of once per output.
