@@ -511,6 +511,9 @@ impl LaneQueries for Ordered<'_> {
         self.scene
     }
 
+    // Inlined into each of a step's ≈ 200 queries (most with constant `ahead` and `skip`):
+    // callgrind 130.9 → 127.9 M for the 2000 iterations, the M4's G step 29 159 → 29 111.
+    #[inline(always)]
     fn nearest_in_lane(
         &self,
         r: usize,
