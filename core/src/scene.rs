@@ -469,8 +469,15 @@ impl Order {
             len: n as u8,
             lanes: [0; LANES as usize],
         };
-        for i in 0..n {
-            order.moved_laterally(i, scene.vehicle(i));
+        // A fresh order's masks are empty: each vehicle sets its bit in the (one or two) lanes
+        // it occupies (`VehicleState::lanes`), instead of testing every lane.
+        for (k, &i) in order.sorted.iter().enumerate().take(n) {
+            let (lo, hi) = scene.vehicle(i as usize).lanes();
+            for lane in [lo, hi] {
+                if let Some(mask) = order.lanes.get_mut(lane as usize) {
+                    *mask |= 1 << k;
+                }
+            }
         }
         order
     }
