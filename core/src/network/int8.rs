@@ -10,8 +10,9 @@
 //!   output channel. The integer sums are exact, so neither the order nor the skipping changes
 //!   a bit;
 //! - the output channels are taken [`LANES`] at a time (eight on Arm, 32 elsewhere), so that a
-//!   block's accumulators stay in registers while the inputs stream past, and the int8 weight values (−127…127) of
-//!   two neighbouring channels for one input are one [`Pair`]: on Arm the word `lo + 2^24·hi`,
+//!   block's accumulators stay in registers while the inputs stream past, and the int8 weight
+//!   values (−127…127) of two neighbouring channels for one input are one [`Pair`]: on Arm the
+//!   word `lo + 2^24·hi`,
 //!   which one `smlal` multiplies by the input into a 64-bit sum of both channels ([`pack`],
 //!   [`unpack`]); elsewhere `[i16; 2]`, so a block is an `i16` vector that x86-64 multiplies
 //!   lane-wise;
