@@ -217,8 +217,13 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
     /// before requantising.
     #[inline]
     fn requantize(&self, c: usize, acc: i32, z: i32, relu: bool) -> i8 {
-        if relu && acc <= self.relu_floor[c] {
-            return z.clamp(-128, 127) as i8;
+        if relu {
+            if acc <= self.relu_floor[c] {
+                return z.clamp(-128, 127) as i8;
+            }
+            if self.shift[c] >= 32 {
+                return relu_above_floor(acc, self.multiplier[c], self.shift[c], self.half[c], z);
+            }
         }
         let lo = if relu { z } else { -128 };
         let v = requantize_shifted(acc, self.multiplier[c], self.shift[c], self.half[c]);
@@ -272,6 +277,20 @@ impl<const OUT: usize, const IN: usize, const BLOCKS: usize, const COLS: usize>
         let acc = self.accumulate(live);
         core::array::from_fn(|c| acc[c] as f32 * input.scale * self.weight_scale[c])
     }
+}
+
+/// A ReLU channel's output for an accumulator above its floor ([`relu_floor`]) when its shift
+/// `s` is at least 32 (every multiplier below ½: nearly every channel): the same int8 as
+/// [`requantize_shifted`] then the clamp to `[z, 127]`, with what cannot happen above the floor
+/// left out. The floor is at least 0 and the multiplier positive there, so the product `p` is
+/// positive: the rounding needs no sign correction, and the result `v` is at least 1, so
+/// `z + v` cannot fall below `z` (nor overflow: `v < 2^30`). Cortex-M4F, 20-car pass: 55 957 →
+/// 54 636 instructions, the same bits (`scripts/target-m4.sh`).
+#[inline(always)]
+fn relu_above_floor(acc: i32, m0: i32, s: u32, half: i64, z: i32) -> i8 {
+    let p = acc as i64 * m0 as i64;
+    let v = (((p + half) >> 32) as i32) >> (s - 32);
+    (v + z).min(127) as i8
 }
 
 /// A layer's inputs away from its input zero point: after a ReLU most inputs are at the zero
