@@ -491,12 +491,14 @@ impl<const M: usize> ParticleFilter<M> {
             }
         }
         let offset = rng.below(ROUGHEN_EVERY as u32) as usize;
+        // The spread is the same for every roughened particle: one square root per parameter,
+        // not one per particle and parameter (`libm::sqrtf` is software on the Cortex-M4F).
+        let sd = var.map(|v| ROUGHEN_SCALE * libm::sqrtf(v));
         let mut k = offset;
         while k < M {
             let mut part = decode(&track.particles[k]);
             for d in 0..D {
-                let sd = ROUGHEN_SCALE * libm::sqrtf(var[d]);
-                part[d] = (part[d] + sd * rng.normal()).clamp(lo[d], hi[d]);
+                part[d] = (part[d] + sd[d] * rng.normal()).clamp(lo[d], hi[d]);
             }
             track.particles[k] = encode(part);
             k += ROUGHEN_EVERY;
