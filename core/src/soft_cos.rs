@@ -11,6 +11,12 @@
 //! difference of a rounding boundary. Whether that happens is settled exhaustively, not argued: a test runs every one of
 //! the 2^24 arguments `τ·u` that [`crate::Rng::uniform`] can give and requires the same bits as
 //! `libm::cosf` for each. Any other argument goes to `libm::cosf` itself.
+//!
+//! Most arguments do not need that much: the same polynomials in 32-bit products (one `smull`
+//! each instead of three) decide the `f32` whenever their value is not within their error of a
+//! rounding midpoint (`to_f32_decided`); the rest (about one in thirty) take the Q62 path.
+//! On the Cortex-M4F that took the dense G step from 28 670 to 27 187 instructions and the
+//! dense belief update from 11.6 M to 10.2 M, the same bits (`scripts/target-m4.sh`).
 
 // libm's constants are written as libm writes them (more digits than an f64 holds; they round to
 // the same doubles).
@@ -93,6 +99,20 @@ const S2: i64 = fixed(0.0083333293858894631756);
 const S3: i64 = fixed(-0.000198393348360966317347);
 const S4: i64 = fixed(0.0000027183114939898219064);
 const ONE: i64 = 1 << Q;
+
+/// An `f64` constant in Q31 (`|x| < 1`), rounded to nearest: the fast path's coefficients.
+const fn fixed31(x: f64) -> i32 {
+    let r = x * (1u64 << 31) as f64;
+    (if r < 0.0 { r - 0.5 } else { r + 0.5 }) as i32
+}
+const C0_31: i32 = fixed31(-0.499999997251031003120);
+const C1_31: i32 = fixed31(0.0416666233237390631894);
+const C2_31: i32 = fixed31(-0.00138867637746099294692);
+const C3_31: i32 = fixed31(0.0000243904487962774090654);
+const S1_31: i32 = fixed31(-0.166666666416265235595);
+const S2_31: i32 = fixed31(0.0083333293858894631756);
+const S3_31: i32 = fixed31(-0.000198393348360966317347);
+const S4_31: i32 = fixed31(0.0000027183114939898219064);
 /// π/2, π, 3π/2, 2π as libm's doubles, in Q60 (they exceed 2) for the reduction.
 const PIO2_Q60: [i64; 4] = [
     (FRAC_PI_2 * (1u64 << 60) as f64) as i64,
@@ -100,6 +120,77 @@ const PIO2_Q60: [i64; 4] = [
     (3.0 * FRAC_PI_2 * (1u64 << 60) as f64) as i64,
     (4.0 * FRAC_PI_2 * (1u64 << 60) as f64) as i64,
 ];
+
+/// `a·b / 2^31` rounded to nearest, for Q31 values (one `smull`, where [`mul`] takes three).
+#[inline(always)]
+fn mul31(a: i32, b: i32) -> i32 {
+    ((a as i64 * b as i64 + (1 << 30)) >> 31) as i32
+}
+
+/// `z = x²` in Q31 from `x` in Q62 (`|x| < 1`), within 2^-31.
+#[inline(always)]
+fn square31(x: i64) -> i32 {
+    (mul(x, x) >> 31) as i32
+}
+
+/// The `f32` nearest a Q62 value where a small error in it cannot change the rounding, else
+/// `None` (values below 2^-31 too): the fast kernels' rounding ([`k_cosf_fast`],
+/// [`k_sinf_fast`]).
+///
+/// The value's top 32 bits `w` decide it: the `f32` keeps `w`'s top 24 bits, and the 8 below
+/// must be more than 4 units (2^-30 to 2^-29 of the value) from their midpoint 128. The fast
+/// kernels' 32-bit products are within that of libm's polynomials, so the true polynomial value
+/// (and libm's `f64` evaluation of it, within 2^-52) rounds to the same `f32` as `w` does, and
+/// the conversion `w as f32` (to nearest) is that `f32`, scaled back by a power of two without
+/// rounding. About one argument in thirty lies closer to a midpoint and takes the exact Q62
+/// path. The margin is settled by the exhaustive test, not only argued: 1 unit already gives
+/// libm's bits on every argument of the normals, and 4 leaves a factor of four.
+#[inline(always)]
+fn to_f32_decided(v: i64) -> Option<f32> {
+    let m = v.unsigned_abs();
+    let lz = m.leading_zeros();
+    if lz > 32 {
+        return None;
+    }
+    let w = ((m << lz) >> 32) as u32;
+    if (w & 0xff).abs_diff(0x80) <= 4 {
+        return None;
+    }
+    // v = w·2^(32 − lz) / 2^62, and 2^(−30 − lz) is a normal f32 for lz ≤ 32.
+    let scale = f32::from_bits((127 - 30 - lz) << 23);
+    let f = w as f32 * scale;
+    Some(if v < 0 { -f } else { f })
+}
+
+/// [`k_cosf`] in 32-bit products where that decides the `f32` ([`to_f32_decided`]); `None`
+/// otherwise. The last product `z·t` is exact (Q31 × Q31 = Q62).
+#[inline]
+fn k_cosf_fast(x: i64) -> Option<f32> {
+    let z = square31(x);
+    let t = C0_31 + mul31(z, C1_31 + mul31(z, C2_31 + mul31(z, C3_31)));
+    to_f32_decided(ONE + z as i64 * t as i64)
+}
+
+/// [`k_sinf`] likewise: `x·(1 + z·t)`, the bracket in Q62 with its last product exact, then
+/// one full product by `x` (whose relative error is 2^-60).
+#[inline]
+fn k_sinf_fast(x: i64) -> Option<f32> {
+    let z = square31(x);
+    let t = S1_31 + mul31(z, S2_31 + mul31(z, S3_31 + mul31(z, S4_31)));
+    to_f32_decided(mul(x, ONE + z as i64 * t as i64))
+}
+
+/// The cosine kernel: the fast path, else the exact one.
+#[inline]
+fn cos_kernel(x: i64) -> f32 {
+    k_cosf_fast(x).unwrap_or_else(|| k_cosf(x))
+}
+
+/// The sine kernel: the fast path, else the exact one.
+#[inline]
+fn sin_kernel(x: i64) -> f32 {
+    k_sinf_fast(x).unwrap_or_else(|| k_sinf(x))
+}
 
 /// libm's `k_cosf`, the polynomial `1 + C0·z + C1·z² + C2·z³ + C3·z⁴` in `z = x²` (libm sums it
 /// as `((1 + z·C0) + w·C1) + (w·z)·(C2 + z·C3)`, `w = z²`, in `f64`), here in Horner's form: the
@@ -139,20 +230,20 @@ pub fn cosf(x: f32) -> f32 {
         if ix < 0x3980_0000 {
             return 1.0;
         }
-        return k_cosf(of_f32(x, Q));
+        return cos_kernel(of_f32(x, Q));
     }
     if ix <= 0x407b_53d1 {
         // x ≲ 5π/4
         if ix > 0x4016_cbe3 {
-            return -k_cosf(reduced(x, 1));
+            return -cos_kernel(reduced(x, 1));
         }
-        return k_sinf(-reduced(x, 0));
+        return sin_kernel(-reduced(x, 0));
     }
     // x < 2π ≲ 9π/4
     if ix > 0x40af_eddf {
-        return k_cosf(reduced(x, 3));
+        return cos_kernel(reduced(x, 3));
     }
-    k_sinf(reduced(x, 2))
+    sin_kernel(reduced(x, 2))
 }
 
 #[cfg(test)]
@@ -169,6 +260,29 @@ mod tests {
             let exact = ((a as i128 * b as i128) >> Q) as i64;
             assert!((mul(a, b) - exact).abs() <= 3, "{a} {b}");
         }
+    }
+
+    /// The 32-bit kernels give the exact kernels' bits wherever they decide, and they decide
+    /// for nearly every argument (else they would be slower, not faster): a million arguments
+    /// spread over `[−π/4, π/4]`.
+    #[test]
+    fn fast_kernels_agree_with_the_exact_ones_and_mostly_decide() {
+        let end = (core::f32::consts::FRAC_PI_4 as f64 * (1u64 << Q) as f64) as i64;
+        let n = 1_000_000i64;
+        let mut decided = 0u32;
+        for i in -n..=n {
+            let x = end / n * i + i % 7; // and some low bits
+            if let Some(c) = k_cosf_fast(x) {
+                assert_eq!(c.to_bits(), k_cosf(x).to_bits(), "cos {x}");
+                decided += 1;
+            }
+            if let Some(s) = k_sinf_fast(x) {
+                assert_eq!(s.to_bits(), k_sinf(x).to_bits(), "sin {x}");
+                decided += 1;
+            }
+        }
+        let share = decided as f64 / (4 * n + 2) as f64;
+        assert!(share > 0.85, "decided {share}");
     }
 
     /// Every argument `Rng::normal` can give the cosine: `τ·k/2^24`, `k < 2^24`.
