@@ -244,7 +244,10 @@ impl Candidate {
     }
 
     /// The whole [`Surroundings`]: adds the followers' gain (the new follower's `a_n` towards
-    /// its present leader, and the old follower's gain of `own`).
+    /// its present leader, and the old follower's gain of `own`). Inlined: LLVM's own choice
+    /// flips with unrelated changes elsewhere (an out-of-line copy cost x86-64's 2000
+    /// callgrind iterations 2 M instructions).
+    #[inline(always)]
     fn surroundings<Q: LaneQueries + ?Sized>(
         &self,
         lanes: &Q,
