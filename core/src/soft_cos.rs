@@ -27,9 +27,10 @@ use core::f64::consts::FRAC_PI_2;
 /// Fractional bits of the fixed-point values (`v = n / 2^62`, `|v| < 2`).
 const Q: u32 = 62;
 
-/// An `f64` constant in Q62, rounded to nearest (`|x| < 2`; evaluated at compile time).
-const fn fixed(x: f64) -> i64 {
-    let r = x * (1u64 << Q) as f64;
+/// An `f64` constant with `frac` fractional bits, rounded to nearest (`|x|·2^frac < 2^63`;
+/// evaluated at compile time).
+const fn fixed_at(x: f64, frac: u32) -> i64 {
+    let r = x * (1u64 << frac) as f64;
     (if r < 0.0 { r - 0.5 } else { r + 0.5 }) as i64
 }
 
@@ -89,30 +90,44 @@ fn to_f32(v: i64) -> f32 {
     f32::from_bits((u32::from(neg) << 31) | (biased << 23) | (q & 0x7f_ffff))
 }
 
-// libm's polynomial constants (k_cosf.rs, k_sinf.rs) and multiples of π/2 (cosf.rs).
-const C0: i64 = fixed(-0.499999997251031003120);
-const C1: i64 = fixed(0.0416666233237390631894);
-const C2: i64 = fixed(-0.00138867637746099294692);
-const C3: i64 = fixed(0.0000243904487962774090654);
-const S1: i64 = fixed(-0.166666666416265235595);
-const S2: i64 = fixed(0.0083333293858894631756);
-const S3: i64 = fixed(-0.000198393348360966317347);
-const S4: i64 = fixed(0.0000027183114939898219064);
+// libm's polynomial constants (k_cosf.rs: C0…C3, k_sinf.rs: S1…S4) and multiples of π/2
+// (cosf.rs).
+const COS_COEFFS: [f64; 4] = [
+    -0.499999997251031003120,
+    0.0416666233237390631894,
+    -0.00138867637746099294692,
+    0.0000243904487962774090654,
+];
+const SIN_COEFFS: [f64; 4] = [
+    -0.166666666416265235595,
+    0.0083333293858894631756,
+    -0.000198393348360966317347,
+    0.0000027183114939898219064,
+];
 const ONE: i64 = 1 << Q;
 
-/// An `f64` constant in Q31 (`|x| < 1`), rounded to nearest: the fast path's coefficients.
-const fn fixed31(x: f64) -> i32 {
-    let r = x * (1u64 << 31) as f64;
-    (if r < 0.0 { r - 0.5 } else { r + 0.5 }) as i32
+/// `coeffs` with `frac` fractional bits ([`fixed_at`]).
+const fn fixed_all(coeffs: [f64; 4], frac: u32) -> [i64; 4] {
+    let mut out = [0; 4];
+    let mut k = 0;
+    while k < 4 {
+        out[k] = fixed_at(coeffs[k], frac);
+        k += 1;
+    }
+    out
 }
-const C0_31: i32 = fixed31(-0.499999997251031003120);
-const C1_31: i32 = fixed31(0.0416666233237390631894);
-const C2_31: i32 = fixed31(-0.00138867637746099294692);
-const C3_31: i32 = fixed31(0.0000243904487962774090654);
-const S1_31: i32 = fixed31(-0.166666666416265235595);
-const S2_31: i32 = fixed31(0.0083333293858894631756);
-const S3_31: i32 = fixed31(-0.000198393348360966317347);
-const S4_31: i32 = fixed31(0.0000027183114939898219064);
+
+/// The coefficients in Q62 (the exact kernels) and in Q31 (the fast ones; all below 1).
+const COS_Q62: [i64; 4] = fixed_all(COS_COEFFS, Q);
+const SIN_Q62: [i64; 4] = fixed_all(SIN_COEFFS, Q);
+const COS_Q31: [i32; 4] = narrow(fixed_all(COS_COEFFS, 31));
+const SIN_Q31: [i32; 4] = narrow(fixed_all(SIN_COEFFS, 31));
+
+/// Values below 2^31 as `i32`.
+const fn narrow(v: [i64; 4]) -> [i32; 4] {
+    [v[0] as i32, v[1] as i32, v[2] as i32, v[3] as i32]
+}
+
 /// π/2, π, 3π/2, 2π as libm's doubles, in Q60 (they exceed 2) for the reduction.
 const PIO2_Q60: [i64; 4] = [
     (FRAC_PI_2 * (1u64 << 60) as f64) as i64,
@@ -167,7 +182,8 @@ fn to_f32_decided(v: i64) -> Option<f32> {
 #[inline]
 fn k_cosf_fast(x: i64) -> Option<f32> {
     let z = square31(x);
-    let t = C0_31 + mul31(z, C1_31 + mul31(z, C2_31 + mul31(z, C3_31)));
+    let [c0, c1, c2, c3] = COS_Q31;
+    let t = c0 + mul31(z, c1 + mul31(z, c2 + mul31(z, c3)));
     to_f32_decided(ONE + z as i64 * t as i64)
 }
 
@@ -176,7 +192,8 @@ fn k_cosf_fast(x: i64) -> Option<f32> {
 #[inline]
 fn k_sinf_fast(x: i64) -> Option<f32> {
     let z = square31(x);
-    let t = S1_31 + mul31(z, S2_31 + mul31(z, S3_31 + mul31(z, S4_31)));
+    let [s1, s2, s3, s4] = SIN_Q31;
+    let t = s1 + mul31(z, s2 + mul31(z, s3 + mul31(z, s4)));
     to_f32_decided(mul(x, ONE + z as i64 * t as i64))
 }
 
@@ -199,8 +216,9 @@ fn sin_kernel(x: i64) -> f32 {
 /// `f32` they round to.
 fn k_cosf(x: i64) -> f32 {
     let z = mul(x, x);
-    let r = C1 + mul(z, C2 + mul(z, C3));
-    to_f32(ONE + mul(z, C0 + mul(z, r)))
+    let [c0, c1, c2, c3] = COS_Q62;
+    let r = c1 + mul(z, c2 + mul(z, c3));
+    to_f32(ONE + mul(z, c0 + mul(z, r)))
 }
 
 /// libm's `k_sinf`, the polynomial `x + S1·x³ + S2·x⁵ + S3·x⁷ + S4·x⁹` (libm: `(x + s·(S1 +
@@ -208,8 +226,9 @@ fn k_cosf(x: i64) -> f32 {
 /// products instead of eight.
 fn k_sinf(x: i64) -> f32 {
     let z = mul(x, x);
-    let r = S2 + mul(z, S3 + mul(z, S4));
-    to_f32(x + mul(mul(z, x), S1 + mul(z, r)))
+    let [s1, s2, s3, s4] = SIN_Q62;
+    let r = s2 + mul(z, s3 + mul(z, s4));
+    to_f32(x + mul(mul(z, x), s1 + mul(z, r)))
 }
 
 /// `x − k·π/2` in Q62 for `0 ≤ x < 2π` (computed in Q60, where 2π fits, then rescaled).
