@@ -14,7 +14,7 @@
 //!
 //! Most arguments do not need that much: the same polynomials in 32-bit products (one `smull`
 //! each instead of three) decide the `f32` whenever their value is not within their error of a
-//! rounding midpoint (`to_f32_decided`); the rest (about one in thirty) take the Q62 path.
+//! rounding midpoint (`to_f32_decided`); the rest (about one in 28) take the Q62 path.
 //! On the Cortex-M4F that took the dense G step from 28 670 to 27 187 instructions and the
 //! dense belief update from 11.6 M to 10.2 M, the same bits (`scripts/target-m4.sh`).
 
@@ -157,7 +157,7 @@ fn square31(x: i64) -> i32 {
 /// kernels' 32-bit products are within that of libm's polynomials, so the true polynomial value
 /// (and libm's `f64` evaluation of it, within 2^-52) rounds to the same `f32` as `w` does, and
 /// the conversion `w as f32` (to nearest) is that `f32`, scaled back by a power of two without
-/// rounding. About one argument in thirty lies closer to a midpoint and takes the exact Q62
+/// rounding. About one argument in 28 (9 of the 256 low-byte values) lies closer to a midpoint and takes the exact Q62
 /// path. The margin is settled by the exhaustive test, not only argued: 1 unit already gives
 /// libm's bits on every argument of the normals, and 4 leaves a factor of four.
 #[inline(always)]
@@ -282,8 +282,8 @@ mod tests {
     }
 
     /// The 32-bit kernels give the exact kernels' bits wherever they decide, and they decide
-    /// for nearly every argument (else they would be slower, not faster): a million arguments
-    /// spread over `[−π/4, π/4]`.
+    /// for nearly every argument (else they would be slower, not faster): two million arguments
+    /// spread over `[−π/4, π/4]`, each through both kernels.
     #[test]
     fn fast_kernels_agree_with_the_exact_ones_and_mostly_decide() {
         let end = (core::f32::consts::FRAC_PI_4 as f64 * (1u64 << Q) as f64) as i64;
