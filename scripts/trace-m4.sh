@@ -16,8 +16,10 @@
 #                                         # the 1001st network call of its first decision to the
 #                                         # next (selection, G step, copies, network, backup)
 #
-# Prints the lines by instructions, and the instruction mnemonics by count. Installs
-# gdb-multiarch with apt-get if it is missing. Run scripts/target-m4.sh first.
+# Prints the functions, files, source lines (the top 30; TRACE_LINES=n for more) and call sites
+# by instructions, and the instruction mnemonics by count. Installs gdb-multiarch with apt-get
+# if it is missing. Run
+# scripts/target-m4.sh first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -76,7 +78,7 @@ awk '{print "0x" $1}' "$work/hist" | arm-none-eabi-addr2line -a -i -e "$elf" > "
 arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$work/dis"
 arm-none-eabi-nm -C "$elf" > "$work/syms"
 python3 - "$work" "$root/" "$total" <<'PY'
-import bisect, collections, re, sys
+import bisect, collections, os, re, sys
 work, root, total = sys.argv[1], sys.argv[2], int(sys.argv[3])
 count = {int(a, 16): int(n) for a, n in (l.split() for l in open(f"{work}/hist"))}
 frames, pc = {}, None
@@ -111,7 +113,17 @@ print("by file (innermost frame):")
 for where, n in by_file.most_common(12):
     print(f"{n:8d} {100 * n / total:5.1f} %  {where}")
 print("by source line (innermost inlined frame in this repository's code):")
-for where, n in by_line.most_common(30):
+for where, n in by_line.most_common(int(os.environ.get("TRACE_LINES", "30"))):
+    print(f"{n:8d} {100 * n / total:5.1f} %  {where}")
+# The same counters by the outermost frame in this repository's code: the line of the
+# function the counter lies in (not inlined) that the inlined code was called from, so a helper
+# inlined at many call sites is split by call site (e.g. what `Order::of` costs inside the step).
+by_site = collections.Counter()
+for pc, chain in frames.items():
+    ours = [f for f in chain if f.startswith(root)]
+    by_site[(ours or chain or ["?"])[-1].replace(root, "")] += count.get(pc, 0)
+print("by call site (outermost frame in this repository's code):")
+for where, n in by_site.most_common(25):
     print(f"{n:8d} {100 * n / total:5.1f} %  {where}")
 mnemonic = {}
 for l in open(f"{work}/dis"):

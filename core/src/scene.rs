@@ -443,43 +443,57 @@ impl Order {
     /// The order of `scene`'s vehicles (insertion sort: at most 21 of them).
     pub fn of(scene: &Scene) -> Self {
         let n = scene.len().min(N_MAX + 1);
+        // The positions gathered once: the sort compares them ≈ n²/4 times on a shuffled road,
+        // and a `Scene::vehicle` lookup per comparison was half of this function on the M4.
+        // 32 entries, indexed with `& 31`: a vehicle index is below N_MAX + 1 ≤ 32 (asserted
+        // above), so the mask never changes it and there is no bounds check to pay.
+        let mut xs = [0.0f32; 32];
+        xs[0] = scene.ego.x;
+        for (x, v) in xs[1..].iter_mut().zip(&scene.others) {
+            *x = v.x;
+        }
+        let x_of = |i: u8| xs[i as usize & 31];
+        // Insertion by shifting: the same comparisons, in the same order, as swapping the new
+        // vehicle down one place at a time, so the same order (even for keys `after` cannot
+        // order, such as a NaN).
         let mut sorted = [0u8; N_MAX + 1];
         for (k, o) in sorted.iter_mut().enumerate().take(n) {
             *o = k as u8;
         }
-        let key = |i: u8| (scene.vehicle(i as usize).x, i as usize);
         for k in 1..n {
+            let (i, xi) = (sorted[k], x_of(sorted[k]));
             let mut j = k;
             while j > 0 {
-                let ((xa, a), (xb, b)) = (key(sorted[j - 1]), key(sorted[j]));
-                if !after(xa, a, xb, b) {
+                let p = sorted[j - 1];
+                if !after(x_of(p), p as usize, xi, i as usize) {
                     break;
                 }
-                sorted.swap(j - 1, j);
+                sorted[j] = p;
                 j -= 1;
             }
+            sorted[j] = i;
         }
         let mut rank = [0u8; N_MAX + 1];
         for (k, &i) in sorted.iter().enumerate().take(n) {
             rank[i as usize] = k as u8;
         }
-        let mut order = Self {
-            sorted,
-            rank,
-            len: n as u8,
-            lanes: [0; LANES as usize],
-        };
-        // A fresh order's masks are empty: each vehicle sets its bit in the (one or two) lanes
-        // it occupies (`VehicleState::lanes`), instead of testing every lane.
-        for (k, &i) in order.sorted.iter().enumerate().take(n) {
-            let (lo, hi) = scene.vehicle(i as usize).lanes();
+        // A fresh order's masks are empty: each vehicle sets its rank's bit in the (one or
+        // two) lanes it occupies (`VehicleState::lanes`), instead of testing every lane.
+        let mut lanes = [0u32; LANES as usize];
+        for (i, &k) in rank.iter().enumerate().take(n) {
+            let (lo, hi) = scene.vehicle(i).lanes();
             for lane in [lo, hi] {
-                if let Some(mask) = order.lanes.get_mut(lane as usize) {
+                if let Some(mask) = lanes.get_mut(lane as usize) {
                     *mask |= 1 << k;
                 }
             }
         }
-        order
+        Self {
+            sorted,
+            rank,
+            len: n as u8,
+            lanes,
+        }
     }
 
     /// Records that vehicle `i` now has the lateral position of `v` (its lane masks).

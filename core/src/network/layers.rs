@@ -22,12 +22,47 @@
 pub const SLOT_FEATURES: usize = 4;
 /// Ego features (concatenated to the pooled slots at `dense1`).
 pub const EGO_FEATURES: usize = 7;
-/// Width of the per-slot layers and of the pooled vector.
-pub const SLOT_WIDTH: usize = 32;
-/// Width of the shared dense layers.
-pub const DENSE_WIDTH: usize = 64;
-/// Width of the head hidden layers.
-pub const HEAD_WIDTH: usize = 32;
+/// Width of the per-slot layers and of the pooled vector: the authors' 32 filters
+/// (`Multilane.jl`, `src/neural_net.py`, `N_conv_filters`); `width` below is the build-time knob.
+pub const SLOT_WIDTH: usize = width(option_env!("ZERODRIVE_SLOT_WIDTH"), 32);
+/// Width of the shared dense layers (the authors' 64).
+pub const DENSE_WIDTH: usize = width(option_env!("ZERODRIVE_DENSE_WIDTH"), 64);
+/// Width of the head hidden layers (the authors' 32).
+pub const HEAD_WIDTH: usize = width(option_env!("ZERODRIVE_HEAD_WIDTH"), 32);
+
+/// A layer width: `default` (the authors' architecture, which every shipped network has), or
+/// the decimal value of a build-time variable (`ZERODRIVE_SLOT_WIDTH`, `ZERODRIVE_DENSE_WIDTH`,
+/// `ZERODRIVE_HEAD_WIDTH`).
+///
+/// An experiment's knob, not a deployment option: a build with other widths cannot read the
+/// shipped weights files, so it needs `ZERODRIVE_WEIGHTS_DIR` pointing at weights of its own
+/// widths (or `ZERODRIVE_BOOTSTRAP_WEIGHTS=1` to train its first ones). It exists to measure what
+/// a narrower network costs and how well it learns (BENCHMARKS.md, "A narrower network"). A
+/// value that is not a multiple of 8 from 8 to 256 fails the build (this runs in constants only,
+/// at compile time).
+pub(crate) const fn width(var: Option<&str>, default: usize) -> usize {
+    let Some(text) = var else {
+        return default;
+    };
+    let bytes = text.as_bytes();
+    let mut value = 0usize;
+    let mut i = 0;
+    while i < bytes.len() {
+        let digit = bytes[i];
+        assert!(
+            digit.is_ascii_digit(),
+            "a layer width must be a decimal number"
+        );
+        value = value * 10 + (digit - b'0') as usize;
+        assert!(value <= 256, "a layer width must be at most 256");
+        i += 1;
+    }
+    assert!(
+        value >= 8 && value.is_multiple_of(8),
+        "a layer width must be a multiple of 8, at least 8"
+    );
+    value
+}
 /// Input width of `dense1`: pooled slots then ego features.
 pub const DENSE1_IN: usize = SLOT_WIDTH + EGO_FEATURES;
 /// Policy outputs: one logit per action.
@@ -139,3 +174,27 @@ const _: () = {
         point += 1;
     }
 };
+
+#[cfg(test)]
+mod tests {
+    use super::width;
+
+    #[test]
+    fn widths_default_to_the_authors_and_parse_the_knob() {
+        assert_eq!(width(None, 32), 32);
+        assert_eq!(width(Some("16"), 32), 16);
+        assert_eq!(width(Some("128"), 64), 128);
+    }
+
+    #[test]
+    #[should_panic(expected = "multiple of 8")]
+    fn a_width_that_the_int8_blocks_cannot_hold_is_refused() {
+        width(Some("12"), 32);
+    }
+
+    #[test]
+    #[should_panic(expected = "decimal")]
+    fn a_width_that_is_not_a_number_is_refused() {
+        width(Some("sixteen"), 32);
+    }
+}
