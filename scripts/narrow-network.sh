@@ -14,7 +14,9 @@
 #      shipped networks;
 #   4. exit case only: bake the chosen snapshot into every weights slot of both presets (the
 #      firmware replays a `paper-text` exit log, and its counts need a network of these widths
-#      there) and run scripts/target-m4.sh and scripts/callgrind.sh on that build.
+#      there) and run scripts/target-m4.sh and scripts/callgrind.sh on that build;
+#   5. exit case only: that build on the 100 evaluation episodes (seed 1), int8, omniscient
+#      (target/release/zerodrive, which step 4's recording built with the snapshot baked).
 # Hours on 2 cores (the exit run ≈ 1 h at 16/32/16); not part of CI.
 #   scripts/narrow-network.sh                       # exit, 16/32/16, 180 000 samples
 #   scripts/narrow-network.sh continuous            # 150 000 samples
@@ -67,4 +69,9 @@ scripts/target-m4.sh > "$run/target-m4.txt" 2>&1
 scripts/callgrind.sh > "$run/callgrind.txt" 2>&1
 
 cp "$run"/{target-m4.txt,callgrind.txt} "$out/"
+
+echo "== 5. the chosen snapshot on the evaluation episodes (int8, omniscient)"
+eval_out="$out/mcts-nn-exit-omniscient-i8-n2000.json"
+[ -s "$eval_out" ] || target/release/zerodrive eval --case exit --agent mcts-nn --episodes 100 \
+  --seed 1 --iterations 2000 --belief omniscient --net i8 --model authors --json > "$eval_out"
 echo "== results in $out"
