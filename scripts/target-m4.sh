@@ -4,7 +4,8 @@
 #      binutils-arm-none-eabi if they are missing;
 #   2. builds the C ABI (zerodrive-capi) as a no_std staticlib for the target;
 #   3. records a HIL log on the host (exit case, MCTS/NN on the int8 network with the particle
-#      filter, n = 2000, one episode of seed 1) — or takes the one given with --log;
+#      filter, n = 2000, one episode of seed 1, the `paper-text` preset unless --model says
+#      otherwise) — or takes the one given with --log;
 #   4. builds the firmware tests/cortex-m4 with that log baked in, checks that the static
 #      controller sits in .bss (no flash copy), and prints flash and RAM;
 #   5. runs it under QEMU with -icount: every frame's decision must be bit-identical to the
@@ -15,17 +16,18 @@
 # If `rustup target add` cannot reach its server, the check prints one SKIPPED line and exits 0;
 # every other failure fails.
 #
-# Usage: scripts/target-m4.sh [--log file.zdlog] [--seed S] [--iterations N]
+# Usage: scripts/target-m4.sh [--log file.zdlog] [--seed S] [--iterations N] [--model M]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
-log=""; seed=1; iterations=2000
+log=""; seed=1; iterations=2000; model=paper-text
 while [ $# -gt 0 ]; do
   case "$1" in
     --log) log="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
     --iterations) iterations="$2"; shift 2 ;;
-    *) echo "usage: $0 [--log file.zdlog] [--seed S] [--iterations N]" >&2; exit 2 ;;
+    --model) model="$2"; shift 2 ;;
+    *) echo "usage: $0 [--log file.zdlog] [--seed S] [--iterations N] [--model M]" >&2; exit 2 ;;
   esac
 done
 
@@ -84,9 +86,9 @@ else
   for nodes in exact compact; do
     echo "== recording the HIL log on the host ($nodes nodes)"
     log="$fw/target/m4-drive-$nodes.zdlog"
-    # paper-text: the preset every M7/M8 count in BENCHMARKS.md was measured on.
+    # paper-text by default: the preset every M7/M8 count in BENCHMARKS.md was measured on.
     cargo run --release -q -p zerodrive-sim -- record --case exit --agent mcts-nn --net i8 \
-      --model paper-text --episodes 1 --seed "$seed" --iterations "$iterations" --nodes "$nodes" --out "$log"
+      --model "$model" --episodes 1 --seed "$seed" --iterations "$iterations" --nodes "$nodes" --out "$log"
     run_firmware "$log"
   done
 fi
