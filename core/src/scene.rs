@@ -444,7 +444,8 @@ impl Order {
     pub fn of(scene: &Scene) -> Self {
         let n = scene.len().min(N_MAX + 1);
         // The positions gathered once: the sort compares them ≈ n²/4 times on a shuffled road,
-        // and a `Scene::vehicle` lookup per comparison was half of this function on the M4.
+        // and two `Scene::vehicle` lookups per comparison were an eighth of this function on
+        // the M4 (20-car step: 2 449 → 2 142 instructions).
         // 32 entries, indexed with `& 31`: a vehicle index is below N_MAX + 1 ≤ 32 (asserted
         // above), so the mask never changes it and there is no bounds check to pay.
         let mut xs = [0.0f32; 32];
