@@ -18,8 +18,7 @@
 #
 # Prints the functions, files, source lines (the top 30; TRACE_LINES=n for more) and call sites
 # by instructions, and the instruction mnemonics by count. Installs gdb-multiarch with apt-get
-# if it is missing. Run
-# scripts/target-m4.sh first.
+# if it is missing. Run scripts/target-m4.sh first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -102,10 +101,14 @@ for pc, n in count.items():
 print("by function (not inlined):")
 for name, n in by_function.most_common(12):
     print(f"{n:8d} {100 * n / total:5.1f} %  {re.sub(r'::h[0-9a-f]{16}$', '', name)}")
-by_line, by_file = collections.Counter(), collections.Counter()
+# by_site: the same counters by the outermost frame in this repository's code — the line of the
+# function the counter lies in (not inlined) that the inlined code was called from, so a helper
+# inlined at many call sites is split by call site (e.g. what `Order::of` costs inside the step).
+by_line, by_file, by_site = collections.Counter(), collections.Counter(), collections.Counter()
 for pc, chain in frames.items():
-    ours = [f for f in chain if f.startswith(root)]
-    by_line[(ours or chain or ["?"])[0].replace(root, "")] += count.get(pc, 0)
+    ours = [f for f in chain if f.startswith(root)] or chain or ["?"]
+    by_line[ours[0].replace(root, "")] += count.get(pc, 0)
+    by_site[ours[-1].replace(root, "")] += count.get(pc, 0)
     # The innermost frame's file, whichever crate it is in (libm, compiler-builtins, core).
     inner = (chain or ["?"])[0].rsplit(":", 1)[0]
     by_file[inner.replace(root, "") if inner.startswith(root) else re.sub(r".*/src/", "src/", inner)] += count.get(pc, 0)
@@ -115,13 +118,6 @@ for where, n in by_file.most_common(12):
 print("by source line (innermost inlined frame in this repository's code):")
 for where, n in by_line.most_common(int(os.environ.get("TRACE_LINES", "30"))):
     print(f"{n:8d} {100 * n / total:5.1f} %  {where}")
-# The same counters by the outermost frame in this repository's code: the line of the
-# function the counter lies in (not inlined) that the inlined code was called from, so a helper
-# inlined at many call sites is split by call site (e.g. what `Order::of` costs inside the step).
-by_site = collections.Counter()
-for pc, chain in frames.items():
-    ours = [f for f in chain if f.startswith(root)]
-    by_site[(ours or chain or ["?"])[-1].replace(root, "")] += count.get(pc, 0)
 print("by call site (outermost frame in this repository's code):")
 for where, n in by_site.most_common(25):
     print(f"{n:8d} {100 * n / total:5.1f} %  {where}")
