@@ -76,7 +76,8 @@ pub struct Surroundings {
     leader_target: Option<Leader>,
     /// `ã_n`, the new follower's acceleration behind `r` (none: no new follower).
     new_follower_accel: Option<f32>,
-    /// `(ã_n − a_n) + (ã_o − a_o)`, each term present only if that follower exists.
+    /// `(ã_n − a_n) + (ã_o − a_o)`, each term present only if that follower exists (0 for an
+    /// [`impolite`] driver, whose politeness weighs it by 0).
     follower_gain: f32,
     /// The authors' model ([`crate::Preset::Authors`]) for a surrounding vehicle: politeness 0.
     impolite: bool,
@@ -111,6 +112,16 @@ fn authors_room(
     leader.is_none_or(|l| ok(l.gap, v - l.v)) && follower.is_none_or(|f| ok(f.gap, f.v - v))
 }
 
+/// Whether vehicle `r` is a driver of politeness 0 whatever its parameters: a surrounding car
+/// on the `authors` preset (`simulation_setup.jl` sets every car's politeness to 0). Its
+/// followers' gain `(ã_n − a_n) + (ã_o − a_o)` is then not computed ([`Surroundings`] holds 0):
+/// two or three IDM calls and two lane queries fewer per car with a safe side. The same
+/// decisions bit for bit: IDM's accelerations are finite (its gap is floored), so the gain
+/// weighed by 0 was ±0, and an incentive `x + ±0` compares as `x`.
+fn impolite(params: &Params, r: usize) -> bool {
+    params.authors() && r > 0
+}
+
 fn as_idm_leader(n: Option<Neighbour>) -> Option<Leader> {
     n.map(|l| Leader { gap: l.gap, v: l.v })
 }
@@ -123,7 +134,8 @@ struct OwnLane {
     follower_gain: Option<f32>,
 }
 
-/// [`OwnLane`] of vehicle `r`, centred in `lane`.
+/// [`OwnLane`] of vehicle `r`, centred in `lane`. For an [`impolite`] driver the old
+/// follower's gain is left out (`None`): politeness 0 weighs it by 0.
 fn own_lane<Q: LaneQueries + ?Sized>(
     lanes: &Q,
     drivers: &Drivers,
@@ -132,7 +144,12 @@ fn own_lane<Q: LaneQueries + ?Sized>(
     lane: u8,
 ) -> OwnLane {
     let scene = lanes.scene();
-    let follower_gain = lanes.follower_in_lane(r, lane, None, params).map(|o| {
+    let old_follower = if impolite(params, r) {
+        None
+    } else {
+        lanes.follower_in_lane(r, lane, None, params)
+    };
+    let follower_gain = old_follower.map(|o| {
         let a_o = idm_towards(
             scene,
             drivers,
@@ -258,7 +275,13 @@ impl Candidate {
     ) -> Surroundings {
         let scene = lanes.scene();
         let mut follower_gain = 0.0;
-        if let (Some(n), Some(a_n_new)) = (self.follower, self.new_follower_accel) {
+        // An impolite driver's followers' gain is left out, as in `own_lane`.
+        let new_follower = if impolite(params, r) {
+            None
+        } else {
+            self.follower
+        };
+        if let (Some(n), Some(a_n_new)) = (new_follower, self.new_follower_accel) {
             let a_n = idm_towards(
                 scene,
                 drivers,
@@ -277,7 +300,7 @@ impl Candidate {
             leader_target: as_idm_leader(self.leader),
             new_follower_accel: self.new_follower_accel,
             follower_gain,
-            impolite: params.authors() && r > 0,
+            impolite: impolite(params, r),
             room: self.room,
             ties_left: params.authors(),
         }
