@@ -24,21 +24,11 @@ pub struct Leader {
     pub v: f32,
 }
 
-/// `f32::max(x, floor)`. On Arm written out as libm's `fmax` computes it (NaN gives `floor`):
-/// there `f32::max` is a call to `fmaxf` (the Cortex-M4F's FPU has no max instruction before
-/// Armv8), and the IDM runs a few hundred times per step of `G`. Elsewhere `f32::max`, which
-/// is one instruction or two. The same value for every input (the sign of a zero result aside,
-/// which no caller here can produce: `floor` is `0` or positive, and `d0 + ±0` is the same).
+/// `f32::max(x, floor)` ([`crate::minmax`]: no call on the Cortex-M4F, where the IDM runs a
+/// few hundred times per step of `G`). NaN gives `floor`.
 #[inline(always)]
 fn at_least(x: f32, floor: f32) -> f32 {
-    #[cfg(target_arch = "arm")]
-    {
-        if x.is_nan() || x < floor { floor } else { x }
-    }
-    #[cfg(not(target_arch = "arm"))]
-    {
-        x.max(floor)
-    }
+    crate::minmax::max(x, floor)
 }
 
 /// A driver as the IDM evaluates it: its parameters and `2√(ab)` of Eq. (9), computed once.

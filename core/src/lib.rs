@@ -66,6 +66,7 @@ pub mod controller;
 pub mod copula;
 pub mod error;
 pub mod idm;
+mod minmax;
 pub mod mobil;
 pub mod model;
 pub mod network;

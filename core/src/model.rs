@@ -25,6 +25,7 @@
 
 use crate::action::{self, Action, ActionMask};
 use crate::error::Error;
+use crate::minmax::{max, min};
 use crate::mobil::{self, idm_towards};
 use crate::params::{Params, Preset};
 use crate::rng::Rng;
@@ -100,9 +101,9 @@ pub fn max_safe_acceleration(gap: f32, v: f32, v_lead: f32, b_max: f32, dt: f32)
 /// triangular noise with its mode at 0 on `[max(−a/2, −b_max − acc), min(a/2, max_safe − acc)]`
 /// (each end at least 1e-5 from 0), drawn from one uniform `u` by the inverse CDF; then `≥ −b_max`.
 pub fn triangular_noise_acceleration(idm: f32, max_safe: f32, a: f32, b_max: f32, u: f32) -> f32 {
-    let acc = idm.min(max_safe);
-    let lower = (-0.5 * a).max(-b_max - acc).min(-1e-5);
-    let upper = (0.5 * a).min((max_safe - acc).max(1e-5));
+    let acc = min(idm, max_safe);
+    let lower = min(max(-0.5 * a, -b_max - acc), -1e-5);
+    let upper = min(0.5 * a, max(max_safe - acc, 1e-5));
     let width = upper - lower;
     let fc = -lower / width;
     let offset = if u < fc {
@@ -110,7 +111,7 @@ pub fn triangular_noise_acceleration(idm: f32, max_safe: f32, a: f32, b_max: f32
     } else {
         upper - libm::sqrtf((1.0 - u) * width * upper)
     };
-    (acc + offset).max(-b_max)
+    max(acc + offset, -b_max)
 }
 
 /// The largest acceleration that moves a vehicle at speed `v` by at most `allowed` metres in `dt`.
@@ -343,12 +344,12 @@ impl GenerativeModel {
                     let a_max = drivers.driver(scene, i, p).a;
                     triangular_noise_acceleration(a, max_safe, a_max, p.b_max, rng.uniform())
                 } else {
-                    a.min(max_safe).max(-p.b_max)
+                    max(min(a, max_safe), -p.b_max)
                 }
             } else if i > 0 {
-                (a + p.sigma_vel / p.dt * rng.normal()).max(-p.b_max)
+                max(a + p.sigma_vel / p.dt * rng.normal(), -p.b_max)
             } else {
-                a.max(-p.b_max)
+                max(a, -p.b_max)
             };
         }
 
@@ -364,7 +365,7 @@ impl GenerativeModel {
             if i > 0 && l < n && done[l] {
                 let half = 0.5 * (scene.length(i, p) + scene.length(l, p));
                 let allowed = new_x[l] - me.x - half - p.noise_min_gap;
-                a = a.min(acceleration_cap(me.v, allowed, p.dt));
+                a = min(a, acceleration_cap(me.v, allowed, p.dt));
             }
             let (dx, v) = integrate(me.v, a, p.dt);
             new_x[i] = me.x + dx;
