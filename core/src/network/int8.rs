@@ -297,11 +297,27 @@ fn relu_above_floor(acc: i32, m0: i32, s: u32, half: i64, z: i32) -> i8 {
 /// point and contribute nothing. One word per input, [`live_entry`].
 type Live<const N: usize> = heapless::Vec<u32, N>;
 
-/// Input `i` with `d = x − z_in` as one word: `i` in the high half, `d` in the low half (one
-/// load gives both the column and the multiplier).
+/// Input `i` with `d = x − z_in` as one word: `d` in the high half, `16·i` in the low half
+/// (one load gives both the column and the multiplier). [`entry_column`] masks the column out
+/// to a power-of-two column count, and at 16 bytes a column (a block's words for one input, on
+/// Arm) the mask is the column's byte offset: one `and` with an immediate, no constant held in
+/// a register by the inner loop; the multiplier is the high half's arithmetic shift.
 #[inline(always)]
 fn live_entry(i: usize, d: i16) -> u32 {
-    ((i as u32) << 16) | d as u16 as u32
+    ((d as u16 as u32) << 16) | ((i as u32) << 4)
+}
+
+/// The column of a live entry ([`live_entry`]) among `COLS` (a power of two): masked, so that
+/// the indexing needs no bounds check (an index is below `IN` anyway).
+#[inline(always)]
+fn entry_column<const COLS: usize>(e: u32) -> usize {
+    (e >> 4) as usize & (COLS - 1)
+}
+
+/// The multiplier `d = x − z_in` of a live entry ([`live_entry`]).
+#[inline(always)]
+fn entry_multiplier(e: u32) -> i32 {
+    e as i32 >> 16
 }
 
 /// Two int8 weight values as one operand: on Arm the word `lo + 2^24·hi` ([`pack`]), which one
@@ -346,9 +362,8 @@ pub const fn unpack(sum: i64) -> (i32, i32) {
 }
 
 /// `bias[l] + Σ w[l]·d` of one block's lanes over the live inputs (at most 127·255 per term:
-/// exact; lanes past `biases` — a partial block — are left at the bare sum), `d` the low half
-/// of a live entry ([`live_entry`]), the column its high half, masked to the power-of-two
-/// column count (an index is below `IN` anyway) so that the indexing needs no bounds check.
+/// exact; lanes past `biases` — a partial block — are left at the bare sum), the column and
+/// `d` of each live entry from [`entry_column`] and [`entry_multiplier`].
 #[inline(always)]
 fn block_sums<const COLS: usize>(
     block: &[[Pair; LANE_PAIRS]; COLS],
@@ -361,8 +376,8 @@ fn block_sums<const COLS: usize>(
         // biases (up to 2^31) cannot share the packing and are added after it.
         let mut packed = [PACKED_START; LANE_PAIRS];
         for &e in live {
-            let column = &block[(e >> 16) as usize & (COLS - 1)];
-            let d = e as u16 as i16 as i64;
+            let column = &block[entry_column::<COLS>(e)];
+            let d = entry_multiplier(e) as i64;
             for (s, &w) in packed.iter_mut().zip(column) {
                 *s += w as i64 * d;
             }
@@ -383,8 +398,8 @@ fn block_sums<const COLS: usize>(
             *s = b;
         }
         for &e in live {
-            let column = &block[(e >> 16) as usize & (COLS - 1)];
-            let d = e as u16 as i16 as i32;
+            let column = &block[entry_column::<COLS>(e)];
+            let d = entry_multiplier(e);
             for (s, &w) in sums.iter_mut().zip(column.as_flattened()) {
                 *s += w as i32 * d;
             }
