@@ -115,7 +115,8 @@ fn authors_room(
 /// Whether vehicle `r` is a driver of politeness 0 whatever its parameters: a surrounding car
 /// on the `authors` preset (`simulation_setup.jl` sets every car's politeness to 0). Its
 /// followers' gain `(ã_n − a_n) + (ã_o − a_o)` is then not computed ([`Surroundings`] holds 0):
-/// two or three IDM calls and two lane queries fewer per car with a safe side. The same
+/// per car with a safe side, the old follower's two lane queries and two IDM calls, and one of
+/// each for every safe side's new follower, fewer. The same
 /// decisions bit for bit: IDM's accelerations are finite (its gap is floored), so the gain
 /// weighed by 0 was ±0, and an incentive `x + ±0` compares as `x`.
 fn impolite(params: &Params, r: usize) -> bool {
