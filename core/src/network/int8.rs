@@ -301,7 +301,8 @@ type Live<const N: usize> = heapless::Vec<u32, N>;
 /// (one load gives both the column and the multiplier). [`entry_column`] masks the column out
 /// to a power-of-two column count, and at 16 bytes a column (a block's words for one input, on
 /// Arm) the mask is the column's byte offset: one `and` with an immediate, no constant held in
-/// a register by the inner loop; the multiplier is the high half's arithmetic shift.
+/// a register by the inner loop; the multiplier is the high half's arithmetic shift. (`i` is
+/// below 256, the most channels a layer has, so `16·i` fits the low half.)
 #[inline(always)]
 fn live_entry(i: usize, d: i16) -> u32 {
     ((d as u16 as u32) << 16) | ((i as u32) << 4)
@@ -628,5 +629,24 @@ impl Evaluator<Scene> for NetworkI8<'_> {
         self.network
             .forward_padded(&f, self.padding.as_ref())
             .evaluation(self.params.q_max())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every column a layer can have (at most 256 channels: `16·i` stays in the low half) and
+    /// every multiplier `x − z_in` an int8 input can give come back out of an entry.
+    #[test]
+    fn live_entries_give_back_their_column_and_multiplier() {
+        for i in 0..256 {
+            for d in -255i16..=255 {
+                let e = live_entry(i, d);
+                assert_eq!(entry_column::<256>(e), i);
+                assert_eq!(entry_column::<512>(e), i);
+                assert_eq!(entry_multiplier(e), d as i32);
+            }
+        }
     }
 }
