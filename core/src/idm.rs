@@ -10,6 +10,7 @@
 //! The gap is floored at 1 mm so that an overlapping or touching leader gives a huge (finite)
 //! braking demand instead of a division by zero.
 
+use crate::minmax::max;
 use crate::params::DriverParams;
 
 /// Smallest gap used in `(d*/d)^2` (m).
@@ -22,13 +23,6 @@ pub struct Leader {
     pub gap: f32,
     /// Leader speed (m/s).
     pub v: f32,
-}
-
-/// `f32::max(x, floor)` ([`crate::minmax`]: no call on the Cortex-M4F, where the IDM runs a
-/// few hundred times per step of `G`). NaN gives `floor`.
-#[inline(always)]
-fn at_least(x: f32, floor: f32) -> f32 {
-    crate::minmax::max(x, floor)
 }
 
 /// A driver as the IDM evaluates it: its parameters and `2√(ab)` of Eq. (9), computed once.
@@ -72,7 +66,7 @@ impl Driver {
         let d = &self.params;
         let dv = v - v_lead;
         let dynamic = v * d.t_set + v * dv / self.two_sqrt_ab;
-        d.d0 + at_least(dynamic, 0.0)
+        d.d0 + max(dynamic, 0.0)
     }
 
     /// IDM acceleration `v̇_IDM`, Eq. (8). With no leader the interaction term is 0.
@@ -82,7 +76,7 @@ impl Driver {
         let free = 1.0 - ratio * ratio * ratio * ratio;
         let interaction = match leader {
             Some(l) => {
-                let s = self.desired_gap(v, l.v) / at_least(l.gap, MIN_GAP);
+                let s = self.desired_gap(v, l.v) / max(l.gap, MIN_GAP);
                 s * s
             }
             None => 0.0,

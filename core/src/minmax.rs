@@ -14,7 +14,7 @@
 pub(crate) fn min(x: f32, y: f32) -> f32 {
     #[cfg(target_arch = "arm")]
     {
-        if y.is_nan() || x < y { x } else { y }
+        min_num(x, y)
     }
     #[cfg(not(target_arch = "arm"))]
     {
@@ -27,12 +27,26 @@ pub(crate) fn min(x: f32, y: f32) -> f32 {
 pub(crate) fn max(x: f32, y: f32) -> f32 {
     #[cfg(target_arch = "arm")]
     {
-        if x.is_nan() || x < y { y } else { x }
+        max_num(x, y)
     }
     #[cfg(not(target_arch = "arm"))]
     {
         x.max(y)
     }
+}
+
+/// libm's `fminf` (`generic/fmin.rs`) without its canonicalisation of a NaN.
+#[cfg(any(target_arch = "arm", test))]
+#[inline(always)]
+fn min_num(x: f32, y: f32) -> f32 {
+    if y.is_nan() || x < y { x } else { y }
+}
+
+/// libm's `fmaxf` (`generic/fmax.rs`) without its canonicalisation of a NaN.
+#[cfg(any(target_arch = "arm", test))]
+#[inline(always)]
+fn max_num(x: f32, y: f32) -> f32 {
+    if x.is_nan() || x < y { y } else { x }
 }
 
 #[cfg(test)]
@@ -43,8 +57,6 @@ mod tests {
     /// are defined alike (the sign of an equal zero is either, as minNum allows).
     #[test]
     fn agrees_with_core() {
-        let arm_min = |x: f32, y: f32| if y.is_nan() || x < y { x } else { y };
-        let arm_max = |x: f32, y: f32| if x.is_nan() || x < y { y } else { x };
         let values = [
             -f32::INFINITY,
             -12.5,
@@ -58,11 +70,9 @@ mod tests {
         ];
         for x in values {
             for y in values {
-                for (got, want) in [(arm_min(x, y), x.min(y)), (arm_max(x, y), x.max(y))] {
+                for (got, want) in [(min_num(x, y), x.min(y)), (max_num(x, y), x.max(y))] {
                     assert!(got == want || (got.is_nan() && want.is_nan()), "{x} {y}");
                 }
-                assert_eq!(min(x, y).to_bits(), x.min(y).to_bits());
-                assert_eq!(max(x, y).to_bits(), x.max(y).to_bits());
             }
         }
     }

@@ -115,10 +115,10 @@ fn authors_room(
 /// Whether vehicle `r` is a driver of politeness 0 whatever its parameters: a surrounding car
 /// on the `authors` preset (`simulation_setup.jl` sets every car's politeness to 0). Its
 /// followers' gain `(ã_n − a_n) + (ã_o − a_o)` is then not computed ([`Surroundings`] holds 0):
-/// per car with a safe side, the old follower's two lane queries and two IDM calls, and one of
-/// each for every safe side's new follower, fewer. The same
-/// decisions bit for bit: IDM's accelerations are finite (its gap is floored), so the gain
-/// weighed by 0 was ±0, and an incentive `x + ±0` compares as `x`.
+/// per car with a safe side, the old follower's two lane queries and two IDM calls fewer, and
+/// one of each for every safe side's new follower. The same decisions bit for bit: IDM's
+/// accelerations are finite (its gap is floored), so the gain weighed by 0 was ±0, and an
+/// incentive `x + ±0` compares as `x`.
 fn impolite(params: &Params, r: usize) -> bool {
     params.authors() && r > 0
 }
@@ -276,12 +276,9 @@ impl Candidate {
     ) -> Surroundings {
         let scene = lanes.scene();
         let mut follower_gain = 0.0;
+        let impolite = impolite(params, r);
         // An impolite driver's followers' gain is left out, as in `own_lane`.
-        let new_follower = if impolite(params, r) {
-            None
-        } else {
-            self.follower
-        };
+        let new_follower = if impolite { None } else { self.follower };
         if let (Some(n), Some(a_n_new)) = (new_follower, self.new_follower_accel) {
             let a_n = idm_towards(
                 scene,
@@ -301,7 +298,7 @@ impl Candidate {
             leader_target: as_idm_leader(self.leader),
             new_follower_accel: self.new_follower_accel,
             follower_gain,
-            impolite: impolite(params, r),
+            impolite,
             room: self.room,
             ties_left: params.authors(),
         }

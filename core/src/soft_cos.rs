@@ -158,8 +158,9 @@ fn square31(x: i64) -> i32 {
 /// (and libm's `f64` evaluation of it, within 2^-52) rounds to the same `f32` as `w` does, and
 /// the conversion `w as f32` (to nearest) is that `f32`, scaled back by a power of two without
 /// rounding. About one argument in 28 (9 of the 256 low-byte values) lies closer to a midpoint
-/// and takes the exact Q62 path. The margin is settled by the exhaustive test, not only argued: 1 unit already gives
-/// libm's bits on every argument of the normals, and 4 leaves a factor of four.
+/// and takes the exact Q62 path. The margin is settled by the exhaustive test, not only argued:
+/// 1 unit already gives libm's bits on every argument of the normals, and 4 leaves a factor of
+/// four.
 #[inline(always)]
 fn to_f32_decided(v: i64) -> Option<f32> {
     let m = v.unsigned_abs();
