@@ -14,10 +14,7 @@
 #   scripts/compact.sh compare    # only the comparisons of whatever compact files exist
 set -euo pipefail
 cd "$(dirname "$0")/.."
-model="${MODEL:-authors}"
-res=results; [ "$model" = paper-text ] || res="results/$model"
-bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
-[ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
+. scripts/eval-env.sh
 mkdir -p "$res/compact/sweep"
 ns=(1 3 10 30 100 300 1000 2000)
 

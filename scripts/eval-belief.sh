@@ -6,10 +6,7 @@
 # MODEL=authors (the default) writes under results/authors/, MODEL=paper-text under results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-model="${MODEL:-authors}"
-res=results; [ "$model" = paper-text ] || res="results/$model"
-bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
-[ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
+. scripts/eval-env.sh
 mkdir -p "$res"
 for c in exit continuous; do
   for b in omniscient pf; do

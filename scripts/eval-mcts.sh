@@ -5,14 +5,12 @@
 # MODEL=authors (the default) writes under results/authors/, MODEL=paper-text under results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-model="${MODEL:-authors}"
-res=results; [ "$model" = paper-text ] || res="results/$model"
-cargo build --release -q
+. scripts/eval-env.sh
 mkdir -p "$res"
 for c in exit continuous; do
   out="$res/mcts-$c-n2000.json"
   if [ -s "$out" ]; then echo "keeping $out"; continue; fi
-  ./target/release/zerodrive eval --case "$c" --agent mcts --episodes 100 --seed 1 \
+  "$bin" eval --case "$c" --agent mcts --episodes 100 --seed 1 \
     --iterations 2000 --belief true-state --model "$model" --json > "$out.tmp"
   mv "$out.tmp" "$out"
 done

@@ -9,10 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 case_="$1"
-model="${MODEL:-authors}"
-res=results; [ "$model" = paper-text ] || res="results/$model"
-bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
-[ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
+. scripts/eval-env.sh
 mkdir -p "$res"
 for run in "omniscient i8" "pf i8" "omniscient f32"; do
   set -- $run

@@ -7,12 +7,9 @@
 # Usage: scripts/sweep.sh <continuous|exit> <mcts-nn|mcts> [n …]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-model="${MODEL:-authors}"
-res=results; [ "$model" = paper-text ] || res="results/$model"
+. scripts/eval-env.sh
 case_="$1"; agent="$2"; shift 2
 ns=("$@"); [ ${#ns[@]} -gt 0 ] || ns=(1 3 10 30 100 300 1000 2000)
-bin="${ZERODRIVE_BIN:-target/release/zerodrive}"
-[ -n "${ZERODRIVE_BIN:-}" ] || cargo build --release -q
 mkdir -p "$res/sweep"
 for n in "${ns[@]}"; do
   out="$res/sweep/$case_-$agent-n$n.json"

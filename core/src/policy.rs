@@ -9,8 +9,9 @@
 //!   wants it.
 //! - [`LaneChangeRule::RolloutMobil`] (standard MCTS's continuous rollouts): [`LaneChangeRule::Mobil`];
 //!   on the `authors` preset their rollout ego's MOBIL ([`AUTHORS_ROLLOUT_DRIVER`]: politeness
-//!   0.5) with their kinematic check of a non-semantic lane change, as their `rollout_behavior`
-//!   on a non-semantic action space does.
+//!   0.5) and nothing else — not pruned: their `DeterministicBehaviorPolicy` (`heuristics.jl`)
+//!   hands MOBIL's change to the model as it is, with no `is_safe` check (MOBIL's own safety
+//!   criterion and the authors' gap check are the only ones).
 //! - [`LaneChangeRule::ExitRight`] (`exit-idm`): to the right whenever MOBIL's safety criterion
 //!   holds; on the `authors` preset whenever their kinematic check of a heuristic's lane change
 //!   holds ([`crate::action::authors_heuristic_lane_change_is_safe`]), as their
@@ -33,7 +34,7 @@ pub enum LaneChangeRule {
     /// MOBIL with the normal driver's politeness, threshold and safe braking (IDM/MOBIL).
     Mobil,
     /// Standard MCTS's rollout ego in the continuous case: [`Self::Mobil`], but on `authors`
-    /// the authors' rollout ego ([`AUTHORS_ROLLOUT_DRIVER`], their kinematic check).
+    /// the authors' rollout ego ([`AUTHORS_ROLLOUT_DRIVER`], its change not pruned).
     RolloutMobil,
     /// Moves right whenever MOBIL's safety criterion allows (modified IDM/MOBIL for the exit).
     ExitRight,
@@ -65,8 +66,9 @@ fn lane_action(dir: i8) -> Action {
     if dir > 0 { Action::Left } else { Action::Right }
 }
 
-/// The rule-based ego's action in `scene`; always a member of `legal` when `legal` is the
-/// pruning's mask for `scene` (between lanes that is a4/a5, centred it contains a1).
+/// The rule-based ego's action in `scene`; a member of `legal` when `legal` is the pruning's
+/// mask for `scene` (between lanes that is a4/a5, centred it contains a1) — but for the
+/// `authors` rollout ego ([`LaneChangeRule::RolloutMobil`]), whose lane change is not pruned.
 pub fn rule_based_action(
     rule: LaneChangeRule,
     scene: &Scene,
@@ -80,12 +82,12 @@ pub fn rule_based_action(
     }
     let wanted = match rule {
         LaneChangeRule::Never => None,
-        // The authors' ego acts on a non-semantic action space: MOBIL with their parameters,
-        // the change checked as a heuristic's (`no_crash_model.jl`, `is_safe`, semantic 0).
+        // The authors' rollout ego: MOBIL with their parameters, its change given to the model
+        // unchecked (`DeterministicBehaviorPolicy`, `heuristics.jl`: no `is_safe`).
         LaneChangeRule::RolloutMobil if params.authors() => {
             let sides = mobil::both_sides(scene, drivers, params, 0);
-            mobil::decide_with(&sides, &idm::Driver::new(AUTHORS_ROLLOUT_DRIVER))
-                .filter(|&dir| authors_heuristic_allows(scene, drivers, params, dir))
+            let dir = mobil::decide_with(&sides, &idm::Driver::new(AUTHORS_ROLLOUT_DRIVER));
+            return dir.map_or(Action::Keep, lane_action);
         }
         LaneChangeRule::Mobil | LaneChangeRule::RolloutMobil => {
             mobil::decide(scene, drivers, params, 0)
@@ -114,8 +116,9 @@ mod tests {
     use crate::scene::{AccState, VehicleState};
 
     /// The rollout ego's action with the ego in lane 0 behind a slow car, lane 1 free but for a
-    /// car `behind` m behind at `v_behind`.
-    fn rollout_action(preset: Preset, behind: f32, v_behind: f32) -> Action {
+    /// car `behind` m behind at `v_behind`, with the pruning's mask, or (`pruned_left`) with
+    /// that mask less a5 (as if the pruning refused the change).
+    fn rollout_action(preset: Preset, behind: f32, v_behind: f32, pruned_left: bool) -> Action {
         let p = Params::preset(preset, Case::Continuous);
         let ego = VehicleState::in_lane(0.0, 25.0, 0);
         let others = [
@@ -124,22 +127,38 @@ mod tests {
         ];
         let scene = Scene::new(ego, AccState::NORMAL, &others).unwrap();
         let drivers = Drivers::new(&[DriverParams::NORMAL; 2]).unwrap();
-        let legal = legal_actions(&scene, &drivers, &p);
+        let mut legal = legal_actions(&scene, &drivers, &p);
         let mobil = rule_based_action(LaneChangeRule::Mobil, &scene, &drivers, &p, legal);
-        let rollout = rule_based_action(LaneChangeRule::RolloutMobil, &scene, &drivers, &p, legal);
         // The baseline's MOBIL is the same on both presets.
         assert_eq!(mobil, Action::Left);
-        rollout
+        if pruned_left {
+            legal = ActionMask(legal.0 & !(1 << Action::Left.index()));
+        }
+        rule_based_action(LaneChangeRule::RolloutMobil, &scene, &drivers, &p, legal)
     }
 
-    /// On `authors` the rollout ego checks its change as the authors' non-semantic one: a car
-    /// 20 m behind at 22 m/s in the target lane, which MOBIL's safety criterion accepts, refuses
-    /// it (it could not accelerate at 3 m/s² and still stop behind the ego); 30 m behind it
-    /// does not.
+    /// On `authors` the rollout ego changes lane whenever its MOBIL wants to, pruned or not
+    /// (their `DeterministicBehaviorPolicy` checks nothing else): even with a car 20 m behind at
+    /// 22 m/s in the target lane, which their heuristic's kinematic check would refuse (it
+    /// could not accelerate at 3 m/s² and still stop behind the ego). On `paper-text` the
+    /// pruning decides.
     #[test]
-    fn authors_rollout_ego_checks_the_change_kinematically() {
-        assert_eq!(rollout_action(Preset::PaperText, -20.0, 22.0), Action::Left);
-        assert_eq!(rollout_action(Preset::Authors, -20.0, 22.0), Action::Keep);
-        assert_eq!(rollout_action(Preset::Authors, -30.0, 22.0), Action::Left);
+    fn authors_rollout_ego_is_not_pruned() {
+        for behind in [-20.0, -30.0] {
+            let act = |preset, pruned| rollout_action(preset, behind, 22.0, pruned);
+            assert_eq!(act(Preset::PaperText, false), Action::Left);
+            assert_eq!(act(Preset::PaperText, true), Action::Keep);
+            assert_eq!(act(Preset::Authors, false), Action::Left);
+            assert_eq!(act(Preset::Authors, true), Action::Left);
+        }
+        let p = Params::preset(Preset::Authors, Case::Continuous);
+        let ego = VehicleState::in_lane(0.0, 25.0, 0);
+        let others = [
+            VehicleState::in_lane(60.0, 20.0, 0),
+            VehicleState::in_lane(-20.0, 22.0, 1),
+        ];
+        let scene = Scene::new(ego, AccState::NORMAL, &others).unwrap();
+        let drivers = Drivers::new(&[DriverParams::NORMAL; 2]).unwrap();
+        assert!(!authors_heuristic_allows(&scene, &drivers, &p, 1));
     }
 }

@@ -48,8 +48,8 @@ pub enum Selection {
         c_puct: f32,
     },
     /// Standard MCTS, Eq. (2): `Q + c_uct·√(ln N(s)/N(s,a))` on the raw `Q`; untried actions
-    /// first, ties broken at random; the decision is the highest-`Q` root action (the authors'
-    /// `MCTS.jl`, `dpw.jl`).
+    /// first from a node's third visit on ([`uct_score`]), ties broken at random; the decision
+    /// is the highest-`Q` root action (the authors' `MCTS.jl`, `dpw.jl`).
     Uct {
         /// Exploration constant `c_uct`.
         c_uct: f32,
@@ -189,15 +189,27 @@ pub fn puct_sqrt_visits(total: f32) -> f32 {
 }
 
 /// UCT of standard MCTS, Eq. (2): `Q(s,a) + c_uct·√(ln N(s)/N(s,a))` on the raw `Q`, with
-/// `ln_total = ln N(s)` (once per node), and `+∞` for an untried action (tried first).
+/// `ln_total = ln N(s)` (once per node), as the authors' `MCTS.jl` evaluates it (`dpw.jl`,
+/// `simulate`): an untried action scores `+∞` (tried first) — except while `ln N(s) ≤ 0`, i.e.
+/// on a node's first two visits, where `√(ln N(s)/0)` is not defined and their code takes the
+/// action's initial `Q`, which is 0 (`init_Q`). So the first visit picks an action at random
+/// (every score 0), and the second takes the same action again unless its `Q` is not positive
+/// (`Q + c_uct·√(0/1) = Q` against 0); untried actions come from the third visit on. (Until
+/// session 17 an untried action scored `+∞` on the second visit too, and standard MCTS kept its
+/// ACC setpoint far more often than the paper's: RESULTS.md, M9.)
 #[inline]
 pub fn uct_score(q: f32, c_uct: f32, ln_total: f32, n: f32) -> f32 {
     if n > 0.0 {
         q + c_uct * libm::sqrtf(ln_total / n)
+    } else if ln_total <= 0.0 {
+        UNTRIED_Q
     } else {
         f32::INFINITY
     }
 }
+
+/// The initial `Q` of an untried action in [`uct_score`] (`MCTS.jl`'s default `init_Q`).
+const UNTRIED_Q: f32 = 0.0;
 
 /// Progressive widening (paper Sect. "Monte Carlo tree search", Algorithm 1): `(s, a)` with
 /// `children = |C(s,a)|` and `visits = N(s,a)` gets a new child iff `|C(s,a)| ≤ k·N(s,a)^α`.
@@ -331,8 +343,8 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
         let value = match config.leaf_value {
             LeafValue::Evaluator => value,
             LeafValue::Rollout { steps } => {
-                // The root's value is never read by UCT (every action is tried first, and the
-                // decision takes the visited ones' Q), so it is not rolled out.
+                // The root's value is never read by UCT (an untried action scores 0 or +∞, not
+                // its Q, and the decision takes the visited ones' Q), so it is not rolled out.
                 let steps = if depth == 0 {
                     0
                 } else {
@@ -578,6 +590,22 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Eq. (2) as `MCTS.jl` scores it: on a node's first visit (`ln 0 = −∞`) every untried
+    /// action scores its initial Q, 0; on the second (`ln 1 = 0`) the tried action scores its Q
+    /// and the untried ones 0, so a positive Q is taken again; from the third visit on an
+    /// untried action comes first.
+    #[test]
+    fn uct_scores_untried_actions_as_mcts_jl() {
+        let c = 0.1;
+        assert_eq!(uct_score(7.0, c, libm::logf(0.0), 0.0), 0.0);
+        assert_eq!(uct_score(7.0, c, libm::logf(1.0), 0.0), 0.0);
+        assert_eq!(uct_score(7.0, c, libm::logf(1.0), 1.0), 7.0);
+        assert!(uct_score(-1.0, c, libm::logf(1.0), 1.0) < uct_score(7.0, c, 0.0, 0.0));
+        assert_eq!(uct_score(7.0, c, libm::logf(2.0), 0.0), f32::INFINITY);
+        let tried = uct_score(7.0, c, libm::logf(4.0), 2.0);
+        assert_eq!(tried, 7.0 + c * libm::sqrtf(libm::logf(4.0) / 2.0));
+    }
 
     /// The widening table answers as the formula for every child count and visit count, inside
     /// the visits it covers and beyond them, for the paper's parameters and others.
