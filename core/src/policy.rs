@@ -115,18 +115,23 @@ mod tests {
     use crate::params::Preset;
     use crate::scene::{AccState, VehicleState};
 
-    /// The rollout ego's action with the ego in lane 0 behind a slow car, lane 1 free but for a
-    /// car `behind` m behind at `v_behind`, with the pruning's mask, or (`pruned_left`) with
-    /// that mask less a5 (as if the pruning refused the change).
-    fn rollout_action(preset: Preset, behind: f32, v_behind: f32, pruned_left: bool) -> Action {
-        let p = Params::preset(preset, Case::Continuous);
+    /// The ego in lane 0 behind a slow car, lane 1 free but for a car `behind` m behind at
+    /// `v_behind`.
+    fn behind_a_slow_car(behind: f32, v_behind: f32) -> (Scene, Drivers) {
         let ego = VehicleState::in_lane(0.0, 25.0, 0);
         let others = [
             VehicleState::in_lane(60.0, 20.0, 0),
             VehicleState::in_lane(behind, v_behind, 1),
         ];
         let scene = Scene::new(ego, AccState::NORMAL, &others).unwrap();
-        let drivers = Drivers::new(&[DriverParams::NORMAL; 2]).unwrap();
+        (scene, Drivers::new(&[DriverParams::NORMAL; 2]).unwrap())
+    }
+
+    /// The rollout ego's action in [`behind_a_slow_car`], with the pruning's mask, or
+    /// (`pruned_left`) with that mask less a5 (as if the pruning refused the change).
+    fn rollout_action(preset: Preset, behind: f32, v_behind: f32, pruned_left: bool) -> Action {
+        let p = Params::preset(preset, Case::Continuous);
+        let (scene, drivers) = behind_a_slow_car(behind, v_behind);
         let mut legal = legal_actions(&scene, &drivers, &p);
         let mobil = rule_based_action(LaneChangeRule::Mobil, &scene, &drivers, &p, legal);
         // The baseline's MOBIL is the same on both presets.
@@ -152,13 +157,7 @@ mod tests {
             assert_eq!(act(Preset::Authors, true), Action::Left);
         }
         let p = Params::preset(Preset::Authors, Case::Continuous);
-        let ego = VehicleState::in_lane(0.0, 25.0, 0);
-        let others = [
-            VehicleState::in_lane(60.0, 20.0, 0),
-            VehicleState::in_lane(-20.0, 22.0, 1),
-        ];
-        let scene = Scene::new(ego, AccState::NORMAL, &others).unwrap();
-        let drivers = Drivers::new(&[DriverParams::NORMAL; 2]).unwrap();
+        let (scene, drivers) = behind_a_slow_car(-20.0, 22.0);
         assert!(!authors_heuristic_allows(&scene, &drivers, &p, 1));
     }
 }
