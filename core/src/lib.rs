@@ -83,6 +83,6 @@ pub use controller::{Controller, EvaluatorKind, PaperController, Setup, Start};
 pub use copula::DriverSampler;
 pub use error::{Error, Quantity};
 pub use model::{Case, GenerativeModel, Transition};
-pub use params::{DriverParams, Params, Preset};
+pub use params::{DriverParams, Params, Preset, TrafficUpdate};
 pub use rng::Rng;
 pub use scene::{AccState, Drivers, LANES, N_MAX, Scene, VehicleState};

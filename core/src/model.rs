@@ -22,14 +22,22 @@
 //! 6. **Reward** `1 − |v_ego − v_des|/v_des`, plus `c_lc` if the ego initiated or reversed a lane
 //!    change; in the exit case, reaching `x ≥ x_exit` is terminal and adds `γ/(1−γ)` if the ego is
 //!    centred in lane 0.
+//!
+//! That is [`TrafficUpdate::Sequential`], both presets' order. [`TrafficUpdate::Simultaneous`]
+//! (`authors` only, on request: [`Params::traffic_update`]) is the authors' `generate_s`: the ego's
+//! ACC change and time gap as in 1., but no vehicle moves until every surrounding car's lane
+//! change (2.) and every acceleration (3.) have been computed from the state before the step;
+//! then their conflict rule (`cancel_conflicting_changes`) may keep a car — the ego too — in
+//! its lane; then every vehicle moves half a lane, and 4.–6. follow, the noise cap towards the
+//! leaders after the moves.
 
 use crate::action::{self, Action, ActionMask};
 use crate::error::Error;
 use crate::minmax::{max, min};
 use crate::mobil::{self, idm_towards};
-use crate::params::{Params, Preset};
+use crate::params::{Params, Preset, TrafficUpdate};
 use crate::rng::Rng;
-use crate::scene::{Drivers, LaneQueries, N_MAX, Order, Ordered, Scene};
+use crate::scene::{AccState, Drivers, LaneQueries, N_MAX, Order, Ordered, Scene};
 
 /// Which of the paper's two test cases the model runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -88,12 +96,24 @@ pub fn integrate(v: f32, a: f32, dt: f32) -> (f32, f32) {
 /// `v_lead`, can still stop behind it if the leader brakes at `b_max` from now on. A negative
 /// discriminant (no acceleration is safe) gives `−b_max`.
 pub fn max_safe_acceleration(gap: f32, v: f32, v_lead: f32, b_max: f32, dt: f32) -> f32 {
+    max_safe_acceleration_if_any(gap, v, v_lead, b_max, dt).unwrap_or(-b_max)
+}
+
+/// [`max_safe_acceleration`], or `None` where no acceleration is safe (a negative
+/// discriminant: the authors' `nullable_max_safe_acc`).
+pub fn max_safe_acceleration_if_any(
+    gap: f32,
+    v: f32,
+    v_lead: f32,
+    b_max: f32,
+    dt: f32,
+) -> Option<f32> {
     let discriminant =
         8.0 * gap * b_max + b_max * b_max * dt * dt - 4.0 * b_max * dt * v + 4.0 * v_lead * v_lead;
     if discriminant < 0.0 {
-        return -b_max;
+        return None;
     }
-    -(b_max * dt + 2.0 * v - libm::sqrtf(discriminant)) / (2.0 * dt)
+    Some(-(b_max * dt + 2.0 * v - libm::sqrtf(discriminant)) / (2.0 * dt))
 }
 
 /// The authors' acceleration of a surrounding vehicle (`behavior.jl`, `accel_dist` and
@@ -211,8 +231,7 @@ impl GenerativeModel {
         action: Action,
         rng: &mut Rng,
     ) -> Transition {
-        let lane_change_started = self.apply_ego_action(scene, action);
-        self.step_rest(scene, drivers, lane_change_started, rng)
+        self.step_with(scene, drivers, action, None, rng)
     }
 
     /// [`Self::step_unchecked`] with the ego driven by the setpoint `acc` this step, whatever the
@@ -223,36 +242,45 @@ impl GenerativeModel {
         scene: &mut Scene,
         drivers: &Drivers,
         action: Action,
-        acc: crate::scene::AccState,
+        acc: AccState,
         rng: &mut Rng,
     ) -> Transition {
-        let lane_change_started = self.apply_ego_action(scene, action);
-        scene.acc = acc;
-        self.step_rest(scene, drivers, lane_change_started, rng)
+        self.step_with(scene, drivers, action, Some(acc), rng)
     }
 
-    /// Steps 2–6, after the ego's action.
-    fn step_rest(
+    /// Steps 1–6, in the order of [`Params::traffic_update`].
+    fn step_with(
         &self,
         scene: &mut Scene,
         drivers: &Drivers,
-        lane_change_started: bool,
+        action: Action,
+        acc: Option<AccState>,
         rng: &mut Rng,
     ) -> Transition {
         let p = &self.params;
+        let simultaneous = p.traffic_update == TrafficUpdate::Simultaneous;
+        let (started, ego_dir) = self.apply_ego_action(scene, action, simultaneous);
+        if let Some(acc) = acc {
+            scene.acc = acc;
+        }
         // Nothing moves longitudinally before the integration at the end of the step: one order
         // of the vehicles serves every lane query of the lateral and the longitudinal phase.
         let mut order = Order::of(scene);
-        self.surrounding_lane_changes(scene, drivers, &mut order);
-        self.longitudinal(scene, drivers, &order, rng);
+        let (accel, leader) = if simultaneous {
+            self.simultaneous_update(scene, drivers, &mut order, ego_dir, rng)
+        } else {
+            self.surrounding_lane_changes(scene, drivers, &mut order);
+            self.accelerations(scene, drivers, &order, rng)
+        };
+        integrate_capped(scene, &order, &accel, &leader, p);
 
-        let (reward, terminal) = self.reward(scene, lane_change_started);
+        let (reward, terminal) = self.reward(scene, started);
         scene.terminal = terminal;
         Transition {
             reward,
             terminal,
             ego_collision: scene.ego_collides(p),
-            lane_change_started,
+            lane_change_started: started,
         }
     }
 
@@ -280,21 +308,25 @@ impl GenerativeModel {
         (reward, terminal)
     }
 
-    /// Step 1: the ego's action. Returns whether a lane change was initiated or reversed.
+    /// Step 1: the ego's action. Returns whether a lane change was initiated or reversed, and
+    /// the lane-change direction (0 for none) — the move itself is left to the traffic update
+    /// when `defer_move` is set ([`TrafficUpdate::Simultaneous`]).
     ///
     /// After a lane action the ACC's `T_set` is the actual time gap on the grid: rounded to the
     /// nearest grid value and measured after the move (paper text), or rounded down and measured
     /// before the move ([`Preset::Authors`](crate::Preset): `no_crash_model.jl`, `generate_s`).
-    fn apply_ego_action(&self, scene: &mut Scene, action: Action) -> bool {
+    fn apply_ego_action(&self, scene: &mut Scene, action: Action, defer_move: bool) -> (bool, i8) {
         let p = &self.params;
         let Some(dir) = action.lane_direction() else {
             scene.acc = action::apply_acc(scene.acc, action, p);
-            return false;
+            return (false, 0);
         };
         let started = scene.ego.lane_change != dir;
         let t_set = if p.authors() {
             let t = action::time_gap_on_grid_below(scene.ego_time_gap(p), p);
-            scene.ego.shift_lateral(dir);
+            if !defer_move {
+                scene.ego.shift_lateral(dir);
+            }
             t
         } else {
             scene.ego.shift_lateral(dir);
@@ -302,10 +334,10 @@ impl GenerativeModel {
         };
         scene.acc.v_set = p.v_des;
         scene.acc.t_set = t_set;
-        started
+        (started, dir)
     }
 
-    /// Step 2: lane changes of the surrounding vehicles.
+    /// Step 2 ([`TrafficUpdate::Sequential`]): lane changes of the surrounding vehicles.
     fn surrounding_lane_changes(&self, scene: &mut Scene, drivers: &Drivers, order: &mut Order) {
         for i in 1..scene.len() {
             let car = *scene.vehicle(i);
@@ -322,14 +354,68 @@ impl GenerativeModel {
         }
     }
 
-    /// Steps 3–5: accelerations, noise, the noise cap and integration.
-    fn longitudinal(&self, scene: &mut Scene, drivers: &Drivers, order: &Order, rng: &mut Rng) {
+    /// Steps 2–3 as the authors have them ([`TrafficUpdate::Simultaneous`]): every surrounding
+    /// car's lane change (MOBIL, or going on between lanes) and every acceleration from the
+    /// state before the step; [`cancel_conflicting_changes`]; then every vehicle's lateral move,
+    /// the ego's (`ego_dir`) too. Returns the accelerations and the leaders after the moves,
+    /// which the noise cap keeps the cars behind.
+    fn simultaneous_update(
+        &self,
+        scene: &mut Scene,
+        drivers: &Drivers,
+        order: &mut Order,
+        ego_dir: i8,
+        rng: &mut Rng,
+    ) -> ([f32; N_MAX + 1], [usize; N_MAX + 1]) {
         let p = &self.params;
         let n = scene.len();
+        let mut dirs = [0i8; N_MAX + 1];
+        dirs[0] = ego_dir;
+        let lanes = Ordered {
+            scene: &*scene,
+            order: &*order,
+        };
+        for (i, dir) in dirs.iter_mut().enumerate().take(n).skip(1) {
+            let car = scene.vehicle(i);
+            *dir = if car.is_between_lanes() {
+                car.lane_change
+            } else {
+                mobil::decide_in(&lanes, drivers, p, i).unwrap_or(0)
+            };
+        }
+        let (accel, _) = self.accelerations(scene, drivers, order, rng);
+        cancel_conflicting_changes(scene, order, &accel, &mut dirs, p);
+        for (i, &dir) in dirs.iter().enumerate().take(n) {
+            if dir != 0 {
+                scene.vehicle_mut(i).shift_lateral(dir);
+                order.moved_laterally(i, scene.vehicle(i));
+            }
+        }
+        let lanes = Ordered {
+            scene: &*scene,
+            order: &*order,
+        };
+        let mut leader = [usize::MAX; N_MAX + 1];
+        for (i, l) in leader.iter_mut().enumerate().take(n) {
+            *l = lanes.leader(i, p).map_or(usize::MAX, |l| l.index);
+        }
+        (accel, leader)
+    }
+
+    /// Step 3: every vehicle's acceleration on the lateral configuration of `scene`, and its
+    /// leader there (`usize::MAX` for none).
+    fn accelerations(
+        &self,
+        scene: &Scene,
+        drivers: &Drivers,
+        order: &Order,
+        rng: &mut Rng,
+    ) -> ([f32; N_MAX + 1], [usize; N_MAX + 1]) {
+        let p = &self.params;
         let lanes = Ordered { scene, order };
         let mut accel = [0.0f32; N_MAX + 1];
         let mut leader = [usize::MAX; N_MAX + 1];
-        for i in 0..n {
+        for i in 0..scene.len() {
             let l = lanes.leader(i, p);
             leader[i] = l.map_or(usize::MAX, |l| l.index);
             let a = idm_towards(scene, drivers, p, i, l);
@@ -352,31 +438,91 @@ impl GenerativeModel {
                 max(a, -p.b_max)
             };
         }
+        (accel, leader)
+    }
+}
 
-        // Front to back, so each leader's new position is known before its follower's cap.
-        let mut new_x = [0.0f32; N_MAX + 1];
-        let mut new_v = [0.0f32; N_MAX + 1];
-        let mut done = [false; N_MAX + 1];
-        for &i in order.rear_to_front().iter().rev() {
-            let i = i as usize;
-            let me = *scene.vehicle(i);
-            let mut a = accel[i];
-            let l = leader[i];
-            if i > 0 && l < n && done[l] {
-                let half = 0.5 * (scene.length(i, p) + scene.length(l, p));
-                let allowed = new_x[l] - me.x - half - p.noise_min_gap;
-                a = min(a, acceleration_cap(me.v, allowed, p.dt));
+/// Steps 4–5: the noise cap and the integration. Front to back, so each leader's new position is
+/// known before its follower's cap; a surrounding car keeps `noise_min_gap` to its `leader`'s new
+/// position.
+fn integrate_capped(
+    scene: &mut Scene,
+    order: &Order,
+    accel: &[f32; N_MAX + 1],
+    leader: &[usize; N_MAX + 1],
+    p: &Params,
+) {
+    let n = scene.len();
+    let mut new_x = [0.0f32; N_MAX + 1];
+    let mut new_v = [0.0f32; N_MAX + 1];
+    let mut done = [false; N_MAX + 1];
+    for &i in order.rear_to_front().iter().rev() {
+        let i = i as usize;
+        let me = *scene.vehicle(i);
+        let mut a = accel[i];
+        let l = leader[i];
+        if i > 0 && l < n && done[l] {
+            let half = 0.5 * (scene.length(i, p) + scene.length(l, p));
+            let allowed = new_x[l] - me.x - half - p.noise_min_gap;
+            a = min(a, acceleration_cap(me.v, allowed, p.dt));
+        }
+        let (dx, v) = integrate(me.v, a, p.dt);
+        new_x[i] = me.x + dx;
+        new_v[i] = v;
+        done[i] = true;
+    }
+    for i in 0..n {
+        let car = scene.vehicle_mut(i);
+        car.x = new_x[i];
+        car.v = new_v[i];
+    }
+}
+
+/// The authors' rule against two cars changing lanes into each other (`no_crash_model.jl`,
+/// `generate_s`, "first prevent lane changes into each other"), on the state before the step.
+///
+/// Over the vehicles with a lane change this step (`dirs` non-zero; the ego and cars between
+/// lanes included), front to back, each consecutive pair that both *start* a change (centred
+/// now) within two lanes of each other and in conflict longitudinally keeps the rear one in its
+/// lane. In conflict: the two overlap now or after the step (at constant `accel`), or the rear
+/// one could not stop behind the front one braking at `b_max` (no max safe acceleration, or one
+/// below `−b_max`). The rule does not ask whether the two target the same lane, as theirs does
+/// not. Their predicted speeds add `Δt · (Δt · a)` (their `dvs` already holds `Δt · a`, and
+/// `v + dt*dvs` multiplies once more); kept as theirs.
+fn cancel_conflicting_changes(
+    scene: &Scene,
+    order: &Order,
+    accel: &[f32; N_MAX + 1],
+    dirs: &mut [i8; N_MAX + 1],
+    p: &Params,
+) {
+    let dt = p.dt;
+    let predicted = |i: usize| {
+        let car = scene.vehicle(i);
+        let v = car.v + dt * (dt * accel[i]);
+        (car.x + dt * (car.v + v) / 2.0, v)
+    };
+    let mut front: Option<usize> = None;
+    for &k in order.rear_to_front().iter().rev() {
+        let rear = k as usize;
+        if dirs[rear] == 0 {
+            continue;
+        }
+        if let Some(f) = front {
+            let (cf, cr) = (scene.vehicle(f), scene.vehicle(rear));
+            let near_laterally = (cf.half_lane as i16 - cr.half_lane as i16).abs() <= 4;
+            if !cf.is_between_lanes() && !cr.is_between_lanes() && near_laterally {
+                let half = 0.5 * (scene.length(f, p) + scene.length(rear, p));
+                let ((xf, vf), (xr, vr)) = (predicted(f), predicted(rear));
+                let gap_after = xf - xr - half;
+                let can_stop = max_safe_acceleration_if_any(gap_after, vr, vf, p.b_max, dt)
+                    .is_some_and(|a| a >= -p.b_max);
+                if gap_after <= 0.0 || cf.x - cr.x - half <= 0.0 || !can_stop {
+                    dirs[rear] = 0;
+                }
             }
-            let (dx, v) = integrate(me.v, a, p.dt);
-            new_x[i] = me.x + dx;
-            new_v[i] = v;
-            done[i] = true;
         }
-        for i in 0..n {
-            let car = scene.vehicle_mut(i);
-            car.x = new_x[i];
-            car.v = new_v[i];
-        }
+        front = Some(rear);
     }
 }
 
@@ -622,5 +768,131 @@ mod tests {
             m.step(&mut s, &drivers, Action::Left, &mut rng).unwrap();
             assert_eq!(s.acc.t_set, t_set, "{preset:?}");
         }
+    }
+
+    /// The `authors` model of `case` with the authors' traffic update.
+    fn authors_simultaneous(case: Case) -> GenerativeModel {
+        let params = Params {
+            traffic_update: TrafficUpdate::Simultaneous,
+            ..Params::preset(Preset::Authors, case)
+        };
+        GenerativeModel::new(params, case).unwrap()
+    }
+
+    #[test]
+    fn simultaneous_update_is_authors_only_and_no_presets_own() {
+        let p = Params {
+            traffic_update: TrafficUpdate::Simultaneous,
+            ..Params::default()
+        };
+        assert_eq!(
+            p.validate(),
+            Err(Error::OutOfRange(crate::Quantity::ModelParameter))
+        );
+        assert!(GenerativeModel::new(p, Case::Continuous).is_err());
+        for preset in Preset::ALL {
+            for case in [Case::Continuous, Case::Exit] {
+                let own = Params::preset(preset, case).traffic_update;
+                assert_eq!(own, TrafficUpdate::Sequential, "{preset:?} {case:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn conflict_rule_keeps_the_rear_of_two_nearby_starters_in_its_lane() {
+        let p = Params::preset(Preset::Authors, Case::Continuous);
+        // Car 1 (front, 20 m/s) and car 2 (rear, 30 m/s) `gap` metres apart bumper to bumper,
+        // in lanes `front_lane` and `rear_lane`, both with a change this step; the ego far away.
+        let run = |gap: f32, front: VehicleState, rear_lane: u8| {
+            let rear = VehicleState::in_lane(front.x - 4.8 - gap, 30.0, rear_lane);
+            let ego = VehicleState::in_lane(-500.0, 25.0, 3);
+            let scene = Scene::new(ego, AccState::NORMAL, &[front, rear]).unwrap();
+            let order = Order::of(&scene);
+            let mut dirs = [0i8; N_MAX + 1];
+            dirs[1] = if front.is_between_lanes() {
+                front.lane_change
+            } else {
+                1
+            };
+            dirs[2] = -1;
+            cancel_conflicting_changes(&scene, &order, &[0.0; N_MAX + 1], &mut dirs, &p);
+            (dirs[1], dirs[2])
+        };
+        let centred = VehicleState::in_lane(100.0, 20.0, 1);
+        // Close, and the rear one could not stop behind the front one braking at b_max.
+        assert_eq!(run(10.0, centred, 2), (1, 0));
+        // Two lanes apart still counts (the rule does not ask for the same target lane).
+        assert_eq!(run(10.0, centred, 3), (1, 0));
+        // Far enough to stop, three lanes apart, or the front one already between lanes: both go.
+        assert_eq!(run(100.0, centred, 2), (1, -1));
+        let three_apart = VehicleState::in_lane(100.0, 20.0, 0);
+        assert_eq!(run(10.0, three_apart, 3), (1, -1));
+        let between = VehicleState {
+            half_lane: 3,
+            lane_change: 1,
+            ..centred
+        };
+        assert_eq!(run(10.0, between, 2), (1, -1));
+        // Overlapping now: cancelled even at equal speeds.
+        let scene = Scene::new(
+            VehicleState::in_lane(0.0, 25.0, 1),
+            AccState::NORMAL,
+            &[VehicleState::in_lane(5.0, 25.0, 2)],
+        )
+        .unwrap();
+        let mut dirs = [0i8; N_MAX + 1];
+        (dirs[0], dirs[1]) = (1, -1);
+        let order = Order::of(&scene);
+        cancel_conflicting_changes(&scene, &order, &[0.0; N_MAX + 1], &mut dirs, &p);
+        // The car is in front (x = 5 > 0): the ego, behind, stays.
+        assert_eq!((dirs[0], dirs[1]), (0, -1));
+    }
+
+    #[test]
+    fn simultaneous_update_of_the_ego_alone_is_the_sequential_step() {
+        let d = Drivers::default();
+        let (seq, sim) = (
+            GenerativeModel::preset(Preset::Authors, Case::Continuous),
+            authors_simultaneous(Case::Continuous),
+        );
+        let start = Scene::new(
+            VehicleState::in_lane(0.0, 22.0, 1),
+            seq.params().initial_acc(),
+            &[],
+        )
+        .unwrap();
+        let (mut a, mut b) = (start.clone(), start);
+        let (mut ra, mut rb) = (Rng::from_seed(3), Rng::from_seed(3));
+        let actions = [Action::AccUp, Action::Left, Action::Left, Action::Keep];
+        for action in actions.into_iter().chain([Action::AccDown, Action::Right]) {
+            let ta = seq.step(&mut a, &d, action, &mut ra).unwrap();
+            let tb = sim.step(&mut b, &d, action, &mut rb).unwrap();
+            assert_eq!((ta, &a), (tb, &b), "{action:?}");
+        }
+        assert_eq!(b.ego.half_lane, 3);
+    }
+
+    #[test]
+    fn simultaneous_accelerations_come_from_the_lanes_before_the_moves() {
+        // The ego starts a change right, into lane 0, 10 m ahead of a car there at its speed.
+        let car = VehicleState::in_lane(-6.0 - 2.4 - 10.0, 25.0, 0);
+        let d = Drivers::new(&[DriverParams::NORMAL]).unwrap();
+        let speed_after = |m: GenerativeModel| {
+            let mut s = Scene::new(
+                VehicleState::in_lane(0.0, 25.0, 1),
+                m.params().initial_acc(),
+                &[car],
+            )
+            .unwrap();
+            let t = m.step_unchecked(&mut s, &d, Action::Right, &mut Rng::from_seed(5));
+            assert_eq!((s.ego.half_lane, t.lane_change_started), (1, true));
+            s.others[0].v
+        };
+        // In this project's order the car already follows the ego this step and brakes hard; in
+        // the authors' it still had no leader before the step (the noise is at most a/2 wide).
+        let sequential = speed_after(GenerativeModel::preset(Preset::Authors, Case::Continuous));
+        let simultaneous = speed_after(authors_simultaneous(Case::Continuous));
+        assert!(sequential < 22.0, "{sequential}");
+        assert!(simultaneous > 24.0, "{simultaneous}");
     }
 }

@@ -136,6 +136,29 @@ impl Preset {
     }
 }
 
+/// How one step of the generative model updates the traffic (MODEL.md §2 and §7).
+///
+/// Both orders give every vehicle the same rules (MOBIL, IDM, noise); they differ in which
+/// state a vehicle's lane change and acceleration are computed from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum TrafficUpdate {
+    /// This project's order (both presets): the ego's action moves it first, then each
+    /// surrounding car in index order asks MOBIL and moves at once, seeing every move before
+    /// its own; the accelerations are computed on the lateral configuration after the moves.
+    #[default]
+    Sequential = 0,
+    /// The authors' order (`no_crash_model.jl`, `generate_s`): every lane change and
+    /// acceleration, the ego's included, is computed from the state before the step; then
+    /// their conflict rule keeps the rear one of two nearby cars that start a change in the
+    /// same step in its lane ([`crate::model`]); then every vehicle moves. `authors` only
+    /// ([`Params::validate`] refuses it on `paper-text`, whose ego sets its time gap after its
+    /// move). Not on in the `authors` preset yet: its networks and every committed `authors`
+    /// result were produced with [`Self::Sequential`]; `zerodrive eval --traffic-update
+    /// simultaneous` measures it (RESULTS.md, M9 item 3).
+    Simultaneous = 1,
+}
+
 /// The constants of the traffic model, the ego's ACC, the reward and the episodes (MODEL.md §2–3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
@@ -194,6 +217,8 @@ pub struct Params {
     pub acc_d0: f32,
     /// Set time gap the ACC starts an episode with (s); its set speed starts at `v_des`.
     pub acc_initial_t_set: f32,
+    /// Which state a step computes the lane changes and accelerations from.
+    pub traffic_update: TrafficUpdate,
 }
 
 impl Default for Params {
@@ -225,6 +250,7 @@ impl Default for Params {
             noise_min_gap: 0.5,
             acc_d0: DriverParams::NORMAL.d0,
             acc_initial_t_set: DriverParams::NORMAL.t_set,
+            traffic_update: TrafficUpdate::Sequential,
         }
     }
 }
@@ -259,6 +285,7 @@ impl Params {
         noise_min_gap: 0.0,
         acc_d0: 0.0,
         acc_initial_t_set: 0.0,
+        traffic_update: TrafficUpdate::Sequential,
     };
 
     /// The constants of `preset` for `case`.
@@ -335,7 +362,11 @@ impl Params {
         check_range(self.insert_distance, 0.0, 1e4, q)?;
         check_range(self.noise_min_gap, 0.0, 10.0, q)?;
         check_range(self.acc_d0, 0.0, 50.0, q)?;
-        check_range(self.acc_initial_t_set, self.t_set_min, self.t_set_max, q)
+        check_range(self.acc_initial_t_set, self.t_set_min, self.t_set_max, q)?;
+        if self.traffic_update == TrafficUpdate::Simultaneous && !self.authors() {
+            return Err(Error::OutOfRange(q));
+        }
+        Ok(())
     }
 }
 

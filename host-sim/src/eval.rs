@@ -54,6 +54,10 @@ pub struct Summary {
     /// before presets existed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<String>,
+    /// The traffic update when it is not the preset's own (`simultaneous`, the authors' order:
+    /// `--traffic-update`); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traffic_update: Option<String>,
     /// MCTS/NN: the forward pass (`i8`, `f32`) and, for a weights file, its path.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub net: Option<String>,
@@ -137,6 +141,7 @@ pub fn summarise(
         belief: None,
         nodes: None,
         model: None,
+        traffic_update: None,
         net: None,
         mean_speed,
         mean_speed_stderr,
@@ -256,6 +261,9 @@ impl Summary {
         if let Some(net) = &self.net {
             row("network", net.clone());
         }
+        if let Some(u) = &self.traffic_update {
+            row("traffic update", u.clone());
+        }
         row(
             "mean speed (m/s)",
             format!("{:.3} ± {:.3}", self.mean_speed, self.mean_speed_stderr),
@@ -369,6 +377,7 @@ mod tests {
             belief: None,
             nodes: None,
             model: None,
+            traffic_update: None,
             net: None,
             mean_speed: 0.0,
             mean_speed_stderr: 0.0,

@@ -758,3 +758,67 @@ fn help_has_examples_and_lists_demo_first() {
         assert!(h.contains("Example: zerodrive"), "{cmd}: {h}");
     }
 }
+
+#[test]
+fn traffic_update_is_recorded_refused_on_paper_text_and_moves_the_traffic() {
+    let run = |update: &str| {
+        let out = zerodrive(&[
+            "eval",
+            "--case",
+            "continuous",
+            "--agent",
+            "idm-mobil",
+            "--episodes",
+            "4",
+            "--traffic-update",
+            update,
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let (sequential, simultaneous) = (run("sequential"), run("simultaneous"));
+    // The preset's own order leaves the summary as it always was; the authors' order says so.
+    assert!(sequential.get("traffic_update").is_none());
+    assert_eq!(simultaneous["traffic_update"], "simultaneous");
+    assert_ne!(
+        sequential["episode_mean_speeds"],
+        simultaneous["episode_mean_speeds"]
+    );
+    refused(
+        &[
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            "idm",
+            "--model",
+            "paper-text",
+            "--traffic-update",
+            "simultaneous",
+        ],
+        "needs --model authors",
+    );
+}
+
+#[test]
+fn a_reader_that_stops_early_ends_the_output_quietly() {
+    use std::process::Stdio;
+    // The pipe's read end is closed before the first write (or, should the process be faster,
+    // after it): either way the command succeeds and does not panic.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_zerodrive"))
+        .args(["footprint"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

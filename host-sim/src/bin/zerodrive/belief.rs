@@ -68,12 +68,10 @@ fn run_belief(
     std::fs::write(&out, error_svg(&trace, model.params().dt, &title))
         .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     if json {
-        println!("{}", serde_json::to_string(&trace)?);
+        outln!("{}", serde_json::to_string(&trace)?);
     } else {
-        println!(
-            "normalised error of the most likely particle, by track age (mean over vehicles):"
-        );
-        println!(
+        outln!("normalised error of the most likely particle, by track age (mean over vehicles):");
+        outln!(
             "  age  vehicles  {}",
             PARAMETER_NAMES.map(|n| format!("{n:>7}")).join("")
         );
@@ -85,10 +83,10 @@ fn run_belief(
         {
             if age < 5 || (age + 1) % 10 == 0 {
                 let cols: String = e.iter().map(|x| format!("{x:>7.3}")).collect();
-                println!("  {:>3}  {n:>8}  {cols}", age + 1);
+                outln!("  {:>3}  {n:>8}  {cols}", age + 1);
             }
         }
-        println!("  reseeds: {}", trace.reseeds);
+        outln!("  reseeds: {}", trace.reseeds);
     }
     eprintln!("wrote {}", out.display());
     Ok(())

@@ -39,7 +39,7 @@ pub fn run(a: Args) -> Result<()> {
         iterations,
         preset: model.into(),
     };
-    print!("{}", zerodrive_sim::demo::run(&opts, &out)?);
+    out!("{}", zerodrive_sim::demo::run(&opts, &out)?);
     eprintln!("wrote {}", out.display());
     Ok(())
 }

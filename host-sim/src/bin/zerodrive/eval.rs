@@ -38,6 +38,11 @@ pub struct Args {
     /// Model preset of the simulation and of the search's generative model.
     #[arg(long, value_enum, default_value_t = DEFAULT_MODEL)]
     pub model: ModelArg,
+    /// Which state each step's lane changes and accelerations come from, in the simulation
+    /// and the search's model [default: the preset's own, sequential]; `simultaneous` is the
+    /// authors' order (`--model authors` only), a measurement of M9 item 3, not yet a preset's.
+    #[arg(long, value_enum)]
+    pub traffic_update: Option<TrafficUpdateArg>,
     /// Print one JSON object on stdout instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -56,6 +61,7 @@ pub fn run(a: Args) -> Result<()> {
         weights,
         nodes,
         model: preset,
+        traffic_update,
         json,
     } = a;
 
@@ -76,7 +82,7 @@ pub fn run(a: Args) -> Result<()> {
         iterations.unwrap_or(DEFAULT_ITERATIONS),
         belief.unwrap_or(BeliefMode::Pf),
     );
-    let model = GenerativeModel::preset(preset.into(), case.into());
+    let model = model_of(preset, case.into(), traffic_update)?;
     let opts = AgentOptions {
         iterations,
         belief,
@@ -101,6 +107,9 @@ pub fn run(a: Args) -> Result<()> {
     }
     if preset != ModelArg::PaperText {
         summary.model = Some(Preset::from(preset).name().to_string());
+    }
+    if model.params().traffic_update == TrafficUpdate::Simultaneous {
+        summary.traffic_update = Some("simultaneous".to_string());
     }
     if agent == AgentKind::MctsNn {
         let kind = match opts.net {

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use zerodrive_sim::Result;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use zerodrive_core::{Case, GenerativeModel, Preset};
+use zerodrive_core::{Case, GenerativeModel, Params, Preset, TrafficUpdate};
 use zerodrive_sim::agents::{
     AgentKind, AgentOptions, BeliefMode, DEFAULT_ITERATIONS, NetKind, NodeKind,
 };
@@ -20,6 +20,34 @@ use zerodrive_sim::eval::evaluate;
 use zerodrive_sim::render::episode_svg;
 use zerodrive_sim::scenario::ScenarioKind;
 use zerodrive_sim::seeds::episode_seed;
+
+/// `println!` for the subcommands' output: a reader that stops early (`zerodrive … | head`)
+/// ends the process quietly instead of a "failed printing to stdout" panic ([`write_stdout`]).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` for the subcommands' output, as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!($($arg)*))
+    };
+}
+
+/// Writes to stdout; a closed pipe (the reader has all it wanted) exits with success, any other
+/// write error exits with a message and failure.
+fn write_stdout(args: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to stdout: {e}");
+        std::process::exit(1);
+    }
+}
 
 mod belief;
 mod budget;
@@ -65,6 +93,47 @@ enum ModelArg {
     Authors,
     /// The model as the paper's text describes it (the project's model before M9).
     PaperText,
+}
+
+/// Which state a step of the traffic computes its lane changes and accelerations from
+/// ([`TrafficUpdate`], MODEL.md §7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum TrafficUpdateArg {
+    /// This project's order, both presets' own: the ego moves, then each car in turn.
+    Sequential,
+    /// The authors' order: everything from the state before the step, with their conflict rule
+    /// (`--model authors` only; not the preset's own yet).
+    Simultaneous,
+}
+
+impl From<TrafficUpdateArg> for TrafficUpdate {
+    fn from(t: TrafficUpdateArg) -> Self {
+        match t {
+            TrafficUpdateArg::Sequential => TrafficUpdate::Sequential,
+            TrafficUpdateArg::Simultaneous => TrafficUpdate::Simultaneous,
+        }
+    }
+}
+
+/// The model of `preset` for `case`, its traffic updated as `update` says (the preset's own
+/// order when `None`); a typed error names an order the preset cannot take.
+fn model_of(
+    preset: ModelArg,
+    case: Case,
+    update: Option<TrafficUpdateArg>,
+) -> Result<GenerativeModel> {
+    let mut params = Params::preset(preset.into(), case);
+    if let Some(u) = update {
+        if u == TrafficUpdateArg::Simultaneous && preset != ModelArg::Authors {
+            return Err(
+                "--traffic-update simultaneous needs --model authors (the authors' \
+                        order is defined with their time-gap rule)"
+                    .into(),
+            );
+        }
+        params.traffic_update = u.into();
+    }
+    Ok(GenerativeModel::new(params, case)?)
 }
 
 /// Every subcommand's `--model` default: `authors`, the code that produced the paper's tables
@@ -350,9 +419,9 @@ fn describe_search(agent: AgentKind, opts: &AgentOptions) -> String {
 /// the readable `text` (ending with a newline).
 fn output<T: serde::Serialize>(json: bool, value: &T, text: impl FnOnce() -> String) -> Result<()> {
     if json {
-        println!("{}", serde_json::to_string(value)?);
+        outln!("{}", serde_json::to_string(value)?);
     } else {
-        print!("{}", text());
+        out!("{}", text());
     }
     Ok(())
 }
@@ -444,10 +513,10 @@ fn run(cli: Cli) -> Result<()> {
             let sel = pool
                 .install(|| zerodrive_sim::training::select::select(&run, from, episodes, seed))?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&sel)?);
+                outln!("{}", serde_json::to_string_pretty(&sel)?);
             } else {
-                print!("{}", sel.table());
-                println!("chosen: network-{}.safetensors", sel.chosen);
+                out!("{}", sel.table());
+                outln!("chosen: network-{}.safetensors", sel.chosen);
             }
             Ok(())
         }

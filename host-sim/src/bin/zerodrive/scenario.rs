@@ -89,7 +89,7 @@ fn run_scenario(
     let p = sc.model.params();
     let (mut runs, mut solved) = (Vec::new(), 0usize);
     if !json && agent.is_search() {
-        println!("{}", describe_search(agent, opts));
+        outln!("{}", describe_search(agent, opts));
     }
     let bar = zerodrive_sim::eval::progress_bar(seeds.end - seeds.start, "runs", true);
     bar.set_message(format!("{} ", name.name()));
@@ -101,7 +101,7 @@ fn run_scenario(
         bar.inc(1);
         if !json {
             bar.suspend(|| {
-                println!(
+                outln!(
                     "  seed {seed}: {} after {:.2} s; ego ends in lane {} at x = {:.1} m, mean speed {:.2} m/s",
                     if o.solved { "solved" } else { "not solved" },
                     r.duration_s(p),
@@ -151,9 +151,9 @@ fn run_scenario(
             "model": preset.name(),
             "solved": solved, "runs": runs,
         });
-        println!("{v}");
+        outln!("{v}");
     } else {
-        println!(
+        outln!(
             "{} with {}: solved {solved}/{}",
             name.name(),
             agent.name(),

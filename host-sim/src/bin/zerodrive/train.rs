@@ -99,7 +99,7 @@ pub fn run(a: Args) -> Result<()> {
         a.out.display()
     );
     for e in &s.last_evaluation {
-        print!("{}", e.table());
+        out!("{}", e.table());
     }
     Ok(())
 }
