@@ -96,24 +96,20 @@ pub fn integrate(v: f32, a: f32, dt: f32) -> (f32, f32) {
 /// `v_lead`, can still stop behind it if the leader brakes at `b_max` from now on. A negative
 /// discriminant (no acceleration is safe) gives `−b_max`.
 pub fn max_safe_acceleration(gap: f32, v: f32, v_lead: f32, b_max: f32, dt: f32) -> f32 {
-    max_safe_acceleration_if_any(gap, v, v_lead, b_max, dt).unwrap_or(-b_max)
+    let discriminant = max_safe_discriminant(gap, v, v_lead, b_max, dt);
+    if discriminant < 0.0 {
+        return -b_max;
+    }
+    -(b_max * dt + 2.0 * v - libm::sqrtf(discriminant)) / (2.0 * dt)
 }
 
-/// [`max_safe_acceleration`], or `None` where no acceleration is safe (a negative
-/// discriminant: the authors' `nullable_max_safe_acc`).
-pub fn max_safe_acceleration_if_any(
-    gap: f32,
-    v: f32,
-    v_lead: f32,
-    b_max: f32,
-    dt: f32,
-) -> Option<f32> {
-    let discriminant =
-        8.0 * gap * b_max + b_max * b_max * dt * dt - 4.0 * b_max * dt * v + 4.0 * v_lead * v_lead;
-    if discriminant < 0.0 {
-        return None;
-    }
-    Some(-(b_max * dt + 2.0 * v - libm::sqrtf(discriminant)) / (2.0 * dt))
+/// The discriminant of [`max_safe_acceleration`]'s quadratic; negative where no acceleration is
+/// safe (the authors' `nullable_max_safe_acc` is then empty).
+// Inlined: a `max_safe_acceleration` built on an `Option` compiled worse in the search's hot path
+// (callgrind: +2.3 M of 122.8 M for the 2000 iterations).
+#[inline(always)]
+fn max_safe_discriminant(gap: f32, v: f32, v_lead: f32, b_max: f32, dt: f32) -> f32 {
+    8.0 * gap * b_max + b_max * b_max * dt * dt - 4.0 * b_max * dt * v + 4.0 * v_lead * v_lead
 }
 
 /// The authors' acceleration of a surrounding vehicle (`behavior.jl`, `accel_dist` and
@@ -515,8 +511,8 @@ fn cancel_conflicting_changes(
                 let half = 0.5 * (scene.length(f, p) + scene.length(rear, p));
                 let ((xf, vf), (xr, vr)) = (predicted(f), predicted(rear));
                 let gap_after = xf - xr - half;
-                let can_stop = max_safe_acceleration_if_any(gap_after, vr, vf, p.b_max, dt)
-                    .is_some_and(|a| a >= -p.b_max);
+                let can_stop = max_safe_discriminant(gap_after, vr, vf, p.b_max, dt) >= 0.0
+                    && max_safe_acceleration(gap_after, vr, vf, p.b_max, dt) >= -p.b_max;
                 if gap_after <= 0.0 || cf.x - cr.x - half <= 0.0 || !can_stop {
                     dirs[rear] = 0;
                 }
