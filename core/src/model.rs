@@ -35,9 +35,11 @@ use crate::action::{self, Action, ActionMask};
 use crate::error::Error;
 use crate::minmax::{max, min};
 use crate::mobil::{self, idm_towards};
-use crate::params::{Params, Preset, TrafficUpdate};
+#[cfg(feature = "authors-update")]
+use crate::params::TrafficUpdate;
+use crate::params::{Params, Preset};
 use crate::rng::Rng;
-use crate::scene::{AccState, Drivers, LaneQueries, N_MAX, Order, Ordered, Scene};
+use crate::scene::{AccState, Drivers, LaneQueries, N_MAX, Neighbour, Order, Ordered, Scene};
 
 /// Which of the paper's two test cases the model runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -227,7 +229,12 @@ impl GenerativeModel {
         action: Action,
         rng: &mut Rng,
     ) -> Transition {
-        self.step_with(scene, drivers, action, None, rng)
+        #[cfg(feature = "authors-update")]
+        if self.params.traffic_update == TrafficUpdate::Simultaneous {
+            return self.step_simultaneous(scene, drivers, action, None, rng);
+        }
+        let lane_change_started = self.apply_ego_action(scene, action);
+        self.step_rest(scene, drivers, lane_change_started, rng)
     }
 
     /// [`Self::step_unchecked`] with the ego driven by the setpoint `acc` this step, whatever the
@@ -241,42 +248,37 @@ impl GenerativeModel {
         acc: AccState,
         rng: &mut Rng,
     ) -> Transition {
-        self.step_with(scene, drivers, action, Some(acc), rng)
+        #[cfg(feature = "authors-update")]
+        if self.params.traffic_update == TrafficUpdate::Simultaneous {
+            return self.step_simultaneous(scene, drivers, action, Some(acc), rng);
+        }
+        let lane_change_started = self.apply_ego_action(scene, action);
+        scene.acc = acc;
+        self.step_rest(scene, drivers, lane_change_started, rng)
     }
 
-    /// Steps 1–6, in the order of [`Params::traffic_update`].
-    fn step_with(
+    /// Steps 2–6, after the ego's action.
+    fn step_rest(
         &self,
         scene: &mut Scene,
         drivers: &Drivers,
-        action: Action,
-        acc: Option<AccState>,
+        lane_change_started: bool,
         rng: &mut Rng,
     ) -> Transition {
         let p = &self.params;
-        let simultaneous = p.traffic_update == TrafficUpdate::Simultaneous;
-        let (started, ego_dir) = self.apply_ego_action(scene, action, simultaneous);
-        if let Some(acc) = acc {
-            scene.acc = acc;
-        }
         // Nothing moves longitudinally before the integration at the end of the step: one order
         // of the vehicles serves every lane query of the lateral and the longitudinal phase.
         let mut order = Order::of(scene);
-        let (accel, leader) = if simultaneous {
-            self.simultaneous_update(scene, drivers, &mut order, ego_dir, rng)
-        } else {
-            self.surrounding_lane_changes(scene, drivers, &mut order);
-            self.accelerations(scene, drivers, &order, rng)
-        };
-        integrate_capped(scene, &order, &accel, &leader, p);
+        self.surrounding_lane_changes(scene, drivers, &mut order);
+        self.longitudinal(scene, drivers, &order, rng);
 
-        let (reward, terminal) = self.reward(scene, started);
+        let (reward, terminal) = self.reward(scene, lane_change_started);
         scene.terminal = terminal;
         Transition {
             reward,
             terminal,
             ego_collision: scene.ego_collides(p),
-            lane_change_started: started,
+            lane_change_started,
         }
     }
 
@@ -304,25 +306,21 @@ impl GenerativeModel {
         (reward, terminal)
     }
 
-    /// Step 1: the ego's action. Returns whether a lane change was initiated or reversed, and
-    /// the lane-change direction (0 for none) — the move itself is left to the traffic update
-    /// when `defer_move` is set ([`TrafficUpdate::Simultaneous`]).
+    /// Step 1: the ego's action. Returns whether a lane change was initiated or reversed.
     ///
     /// After a lane action the ACC's `T_set` is the actual time gap on the grid: rounded to the
     /// nearest grid value and measured after the move (paper text), or rounded down and measured
     /// before the move ([`Preset::Authors`](crate::Preset): `no_crash_model.jl`, `generate_s`).
-    fn apply_ego_action(&self, scene: &mut Scene, action: Action, defer_move: bool) -> (bool, i8) {
+    fn apply_ego_action(&self, scene: &mut Scene, action: Action) -> bool {
         let p = &self.params;
         let Some(dir) = action.lane_direction() else {
             scene.acc = action::apply_acc(scene.acc, action, p);
-            return (false, 0);
+            return false;
         };
         let started = scene.ego.lane_change != dir;
         let t_set = if p.authors() {
             let t = action::time_gap_on_grid_below(scene.ego_time_gap(p), p);
-            if !defer_move {
-                scene.ego.shift_lateral(dir);
-            }
+            scene.ego.shift_lateral(dir);
             t
         } else {
             scene.ego.shift_lateral(dir);
@@ -330,10 +328,10 @@ impl GenerativeModel {
         };
         scene.acc.v_set = p.v_des;
         scene.acc.t_set = t_set;
-        (started, dir)
+        started
     }
 
-    /// Step 2 ([`TrafficUpdate::Sequential`]): lane changes of the surrounding vehicles.
+    /// Step 2: lane changes of the surrounding vehicles.
     fn surrounding_lane_changes(&self, scene: &mut Scene, drivers: &Drivers, order: &mut Order) {
         for i in 1..scene.len() {
             let car = *scene.vehicle(i);
@@ -350,97 +348,158 @@ impl GenerativeModel {
         }
     }
 
-    /// Steps 2–3 as the authors have them ([`TrafficUpdate::Simultaneous`]): every surrounding
-    /// car's lane change (MOBIL, or going on between lanes) and every acceleration from the
-    /// state before the step; [`cancel_conflicting_changes`]; then every vehicle's lateral move,
-    /// the ego's (`ego_dir`) too. Returns the accelerations and the leaders after the moves,
-    /// which the noise cap keeps the cars behind.
-    fn simultaneous_update(
+    /// Steps 3–5: accelerations, noise, the noise cap and integration.
+    fn longitudinal(&self, scene: &mut Scene, drivers: &Drivers, order: &Order, rng: &mut Rng) {
+        let p = &self.params;
+        let n = scene.len();
+        let lanes = Ordered { scene, order };
+        let mut accel = [0.0f32; N_MAX + 1];
+        let mut leader = [usize::MAX; N_MAX + 1];
+        for i in 0..n {
+            let l = lanes.leader(i, p);
+            leader[i] = l.map_or(usize::MAX, |l| l.index);
+            accel[i] = self.acceleration(scene, drivers, i, l, rng);
+        }
+
+        // Front to back, so each leader's new position is known before its follower's cap.
+        let mut new_x = [0.0f32; N_MAX + 1];
+        let mut new_v = [0.0f32; N_MAX + 1];
+        let mut done = [false; N_MAX + 1];
+        for &i in order.rear_to_front().iter().rev() {
+            let i = i as usize;
+            let me = *scene.vehicle(i);
+            let mut a = accel[i];
+            let l = leader[i];
+            if i > 0 && l < n && done[l] {
+                let half = 0.5 * (scene.length(i, p) + scene.length(l, p));
+                let allowed = new_x[l] - me.x - half - p.noise_min_gap;
+                a = min(a, acceleration_cap(me.v, allowed, p.dt));
+            }
+            let (dx, v) = integrate(me.v, a, p.dt);
+            new_x[i] = me.x + dx;
+            new_v[i] = v;
+            done[i] = true;
+        }
+        for i in 0..n {
+            let car = scene.vehicle_mut(i);
+            car.x = new_x[i];
+            car.v = new_v[i];
+        }
+    }
+
+    /// Step 3 for vehicle `i` behind `leader`: IDM, then a surrounding vehicle's noise, then
+    /// `v̇ ≥ −b_max`.
+    // Inlined into both updates' loops: the sequential one compiles exactly as before it was
+    // shared (callgrind, the search's 2000 iterations: 122 841 326 instructions either way).
+    #[inline(always)]
+    fn acceleration(
+        &self,
+        scene: &Scene,
+        drivers: &Drivers,
+        i: usize,
+        leader: Option<Neighbour>,
+        rng: &mut Rng,
+    ) -> f32 {
+        let p = &self.params;
+        let a = idm_towards(scene, drivers, p, i, leader);
+        if p.authors() {
+            // Eq. (10) as the authors' code has it: capped at the max safe acceleration,
+            // triangular noise for surrounding vehicles (MODEL.md §8).
+            let v = scene.vehicle(i).v;
+            let max_safe = leader.map_or(f32::INFINITY, |l| {
+                max_safe_acceleration(l.gap, v, l.v, p.b_max, p.dt)
+            });
+            if i > 0 {
+                let a_max = drivers.driver(scene, i, p).a;
+                triangular_noise_acceleration(a, max_safe, a_max, p.b_max, rng.uniform())
+            } else {
+                max(min(a, max_safe), -p.b_max)
+            }
+        } else if i > 0 {
+            max(a + p.sigma_vel / p.dt * rng.normal(), -p.b_max)
+        } else {
+            max(a, -p.b_max)
+        }
+    }
+
+    /// One step in the authors' order ([`TrafficUpdate::Simultaneous`]): the ego's ACC change as
+    /// in step 1; every surrounding car's lane change (MOBIL, or going on between lanes) and
+    /// every acceleration from the state before the step; [`cancel_conflicting_changes`]; then
+    /// every vehicle's lateral move, the ego's too; then the noise cap towards the leaders after
+    /// the moves, the integration and the reward.
+    // Out of line, with the scan's lane queries (`Scene`'s, the same answers as the ordered
+    // ones), and only in a core built with `authors-update`: a deployed core keeps the
+    // sequential step's code exactly (with the dispatch compiled in, the Cortex-M4F's G step
+    // grew from 26 378 to 28 132 instructions, and x86-64's 2000 iterations by 1.0 M of 122.8 M).
+    #[cfg(feature = "authors-update")]
+    #[inline(never)]
+    fn step_simultaneous(
         &self,
         scene: &mut Scene,
         drivers: &Drivers,
-        order: &mut Order,
-        ego_dir: i8,
+        action: Action,
+        acc: Option<AccState>,
         rng: &mut Rng,
-    ) -> ([f32; N_MAX + 1], [usize; N_MAX + 1]) {
+    ) -> Transition {
         let p = &self.params;
+        let ego_before = scene.ego;
+        let started = self.apply_ego_action(scene, action);
+        // The ACC setpoint stays; the ego's move waits for the others' decisions.
+        scene.ego = ego_before;
+        if let Some(acc) = acc {
+            scene.acc = acc;
+        }
         let n = scene.len();
         let mut dirs = [0i8; N_MAX + 1];
-        dirs[0] = ego_dir;
-        let lanes = Ordered {
-            scene: &*scene,
-            order: &*order,
-        };
-        for (i, dir) in dirs.iter_mut().enumerate().take(n).skip(1) {
-            let car = scene.vehicle(i);
-            *dir = if car.is_between_lanes() {
-                car.lane_change
-            } else {
-                mobil::decide_in(&lanes, drivers, p, i).unwrap_or(0)
-            };
+        dirs[0] = action.lane_direction().unwrap_or(0);
+        let mut accel = [0.0f32; N_MAX + 1];
+        {
+            let before: &Scene = scene;
+            for i in 0..n {
+                let car = before.vehicle(i);
+                if i > 0 {
+                    dirs[i] = if car.is_between_lanes() {
+                        car.lane_change
+                    } else {
+                        mobil::decide_in(before, drivers, p, i).unwrap_or(0)
+                    };
+                }
+                let l = before.leader(i, p);
+                accel[i] = self.acceleration(before, drivers, i, l, rng);
+            }
         }
-        let (accel, _) = self.accelerations(scene, drivers, order, rng);
-        cancel_conflicting_changes(scene, order, &accel, &mut dirs, p);
+        let mut order = Order::of(scene);
+        cancel_conflicting_changes(scene, &order, &accel, &mut dirs, p);
         for (i, &dir) in dirs.iter().enumerate().take(n) {
             if dir != 0 {
                 scene.vehicle_mut(i).shift_lateral(dir);
                 order.moved_laterally(i, scene.vehicle(i));
             }
         }
-        let lanes = Ordered {
-            scene: &*scene,
-            order: &*order,
-        };
         let mut leader = [usize::MAX; N_MAX + 1];
         for (i, l) in leader.iter_mut().enumerate().take(n) {
-            *l = lanes.leader(i, p).map_or(usize::MAX, |l| l.index);
+            *l = scene.leader(i, p).map_or(usize::MAX, |l| l.index);
         }
-        (accel, leader)
-    }
-
-    /// Step 3: every vehicle's acceleration on the lateral configuration of `scene`, and its
-    /// leader there (`usize::MAX` for none).
-    fn accelerations(
-        &self,
-        scene: &Scene,
-        drivers: &Drivers,
-        order: &Order,
-        rng: &mut Rng,
-    ) -> ([f32; N_MAX + 1], [usize; N_MAX + 1]) {
-        let p = &self.params;
-        let lanes = Ordered { scene, order };
-        let mut accel = [0.0f32; N_MAX + 1];
-        let mut leader = [usize::MAX; N_MAX + 1];
-        for i in 0..scene.len() {
-            let l = lanes.leader(i, p);
-            leader[i] = l.map_or(usize::MAX, |l| l.index);
-            let a = idm_towards(scene, drivers, p, i, l);
-            accel[i] = if p.authors() {
-                // Eq. (10) as the authors' code has it: capped at the max safe acceleration,
-                // triangular noise for surrounding vehicles (MODEL.md §8).
-                let v = scene.vehicle(i).v;
-                let max_safe = l.map_or(f32::INFINITY, |l| {
-                    max_safe_acceleration(l.gap, v, l.v, p.b_max, p.dt)
-                });
-                if i > 0 {
-                    let a_max = drivers.driver(scene, i, p).a;
-                    triangular_noise_acceleration(a, max_safe, a_max, p.b_max, rng.uniform())
-                } else {
-                    max(min(a, max_safe), -p.b_max)
-                }
-            } else if i > 0 {
-                max(a + p.sigma_vel / p.dt * rng.normal(), -p.b_max)
-            } else {
-                max(a, -p.b_max)
-            };
+        integrate_capped(scene, &order, &accel, &leader, p);
+        let (reward, terminal) = self.reward(scene, started);
+        scene.terminal = terminal;
+        Transition {
+            reward,
+            terminal,
+            ego_collision: scene.ego_collides(p),
+            lane_change_started: started,
         }
-        (accel, leader)
     }
 }
 
-/// Steps 4–5: the noise cap and the integration. Front to back, so each leader's new position is
-/// known before its follower's cap; a surrounding car keeps `noise_min_gap` to its `leader`'s new
-/// position.
+/// Steps 4–5 of [`TrafficUpdate::Simultaneous`]: the noise cap and the integration, the same
+/// arithmetic as the sequential step's `longitudinal` with the leaders given. Front to back, so
+/// each leader's new position is known before its follower's cap; a surrounding car keeps
+/// `noise_min_gap` to its `leader`'s new position.
+// The sequential step keeps its own copy of this loop: calling this function (even inlined, or
+// as a macro) cost it +0.28 M instructions of 122.8 M for the search's 2000 iterations
+// (callgrind), the search's hot path for an option the deployed presets do not use.
+#[cfg(feature = "authors-update")]
 fn integrate_capped(
     scene: &mut Scene,
     order: &Order,
@@ -485,6 +544,7 @@ fn integrate_capped(
 /// below `−b_max`). The rule does not ask whether the two target the same lane, as theirs does
 /// not. Their predicted speeds add `Δt · (Δt · a)` (their `dvs` already holds `Δt · a`, and
 /// `v + dt*dvs` multiplies once more); kept as theirs.
+#[cfg(feature = "authors-update")]
 fn cancel_conflicting_changes(
     scene: &Scene,
     order: &Order,
@@ -767,6 +827,7 @@ mod tests {
     }
 
     /// The `authors` model of `case` with the authors' traffic update.
+    #[cfg(feature = "authors-update")]
     fn authors_simultaneous(case: Case) -> GenerativeModel {
         let params = Params {
             traffic_update: TrafficUpdate::Simultaneous,
@@ -777,6 +838,7 @@ mod tests {
 
     #[test]
     fn simultaneous_update_is_authors_only_and_no_presets_own() {
+        use crate::params::TrafficUpdate;
         let p = Params {
             traffic_update: TrafficUpdate::Simultaneous,
             ..Params::default()
@@ -786,6 +848,12 @@ mod tests {
             Err(Error::OutOfRange(crate::Quantity::ModelParameter))
         );
         assert!(GenerativeModel::new(p, Case::Continuous).is_err());
+        // On `authors` it is there exactly when the core is built with it.
+        let authors = Params {
+            preset: Preset::Authors,
+            ..p
+        };
+        assert_eq!(authors.validate().is_ok(), cfg!(feature = "authors-update"));
         for preset in Preset::ALL {
             for case in [Case::Continuous, Case::Exit] {
                 let own = Params::preset(preset, case).traffic_update;
@@ -795,6 +863,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "authors-update")]
     fn conflict_rule_keeps_the_rear_of_two_nearby_starters_in_its_lane() {
         let p = Params::preset(Preset::Authors, Case::Continuous);
         // Car 1 (front, 20 m/s) and car 2 (rear, 30 m/s) `gap` metres apart bumper to bumper,
@@ -845,6 +914,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "authors-update")]
     fn simultaneous_update_of_the_ego_alone_is_the_sequential_step() {
         let d = Drivers::default();
         let (seq, sim) = (
@@ -869,6 +939,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "authors-update")]
     fn simultaneous_accelerations_come_from_the_lanes_before_the_moves() {
         // The ego starts a change right, into lane 0, 10 m ahead of a car there at its speed.
         let car = VehicleState::in_lane(-6.0 - 2.4 - 10.0, 25.0, 0);

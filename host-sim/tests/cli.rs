@@ -760,7 +760,27 @@ fn help_has_examples_and_lists_demo_first() {
 }
 
 #[test]
-fn traffic_update_is_recorded_refused_on_paper_text_and_moves_the_traffic() {
+fn traffic_update_runs_where_it_can_and_is_refused_with_the_reason_elsewhere() {
+    let refusal = |model: &str, needle: &str| {
+        let args = [
+            "eval",
+            "--case",
+            "exit",
+            "--agent",
+            "idm",
+            "--model",
+            model,
+            "--traffic-update",
+            "simultaneous",
+        ];
+        refused(&args, needle);
+    };
+    if !cfg!(feature = "authors-update") {
+        // A build without the feature says how to get one.
+        refusal("authors", "--features authors-update");
+        return;
+    }
+    refusal("paper-text", "needs --model authors");
     let run = |update: &str| {
         let out = zerodrive(&[
             "eval",
@@ -788,20 +808,6 @@ fn traffic_update_is_recorded_refused_on_paper_text_and_moves_the_traffic() {
     assert_ne!(
         sequential["episode_mean_speeds"],
         simultaneous["episode_mean_speeds"]
-    );
-    refused(
-        &[
-            "eval",
-            "--case",
-            "exit",
-            "--agent",
-            "idm",
-            "--model",
-            "paper-text",
-            "--traffic-update",
-            "simultaneous",
-        ],
-        "needs --model authors",
     );
 }
 

@@ -124,6 +124,9 @@ fn model_of(
 ) -> Result<GenerativeModel> {
     let mut params = Params::preset(preset.into(), case);
     if let Some(u) = update {
+        if u == TrafficUpdateArg::Simultaneous && !cfg!(feature = "authors-update") {
+            return Err(not_built("eval --traffic-update simultaneous", "authors-update").into());
+        }
         if u == TrafficUpdateArg::Simultaneous && preset != ModelArg::Authors {
             return Err(
                 "--traffic-update simultaneous needs --model authors (the authors' \
@@ -426,13 +429,17 @@ fn output<T: serde::Serialize>(json: bool, value: &T, text: impl FnOnce() -> Str
     Ok(())
 }
 
-/// The error of a subcommand whose feature this build lacks: how to get a build that has it.
-#[allow(dead_code)] // unused in a build with every feature
+/// The error of a subcommand (or option) whose feature this build lacks: how to get a build that
+/// has it.
 fn not_built(command: &str, features: &str) -> String {
+    let slow = if features.contains("train") || features.contains("figures") {
+        " (candle/plotters take a few minutes to compile)"
+    } else {
+        ""
+    };
     format!(
         "`zerodrive {command}` is not in this build: it needs the `{features}` feature(s) — \
-         run `cargo run --release --features {features} -- {command} …` (candle/plotters take a \
-         few minutes to compile)"
+         run `cargo run --release --features {features} -- {command} …`{slow}"
     )
 }
 
