@@ -23,8 +23,9 @@
 //!    change; in the exit case, reaching `x ≥ x_exit` is terminal and adds `γ/(1−γ)` if the ego is
 //!    centred in lane 0.
 //!
-//! That is [`TrafficUpdate::Sequential`], both presets' order. [`TrafficUpdate::Simultaneous`]
-//! (`authors` only, on request: [`Params::traffic_update`]) is the authors' `generate_s`: the ego's
+//! That is [`crate::TrafficUpdate::Sequential`], both presets' order.
+//! [`crate::TrafficUpdate::Simultaneous`] (`authors` only, on request, in a core built with the
+//! `authors-update` feature: [`Params::traffic_update`]) is the authors' `generate_s`: the ego's
 //! ACC change and time gap as in 1., but no vehicle moves until every surrounding car's lane
 //! change (2.) and every acceleration (3.) have been computed from the state before the step;
 //! then their conflict rule (`cancel_conflicting_changes`) may keep a car — the ego too — in
