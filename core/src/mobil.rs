@@ -393,6 +393,9 @@ pub fn decide_in<Q: LaneQueries + ?Sized>(
             &ego
         }
     };
+    if impolite(params, r) {
+        return decide_impolite(lanes, drivers, params, r, driver);
+    }
     let safe =
         |dir| candidate(lanes, drivers, params, r, dir).filter(|c| c.safe_for(driver.params()));
     let (right, left) = (safe(-1), safe(1));
@@ -404,6 +407,82 @@ pub fn decide_in<Q: LaneQueries + ?Sized>(
     decide_with(&[whole(right), whole(left)], driver)
 }
 
+/// [`decide_in`] for an [`impolite`] driver, whose incentive is its own gain alone, `ã_e − a_e`
+/// (the followers' gain is weighed by 0): the same decision bit for bit, in a cheaper order.
+///
+/// - **No side at all when even a free road would not pay.** The IDM's interaction term is
+///   `≥ 0`, so no leader in any lane gives more than the free-road acceleration
+///   `a·(1 − (v/v_set)^4)` — in `f32` too: subtracting a non-negative term and multiplying by
+///   `a > 0` are monotone under rounding, and so is `− a_e`. If that bound minus `a_e` does not
+///   exceed `a_th`, no incentive can, and the target lanes are not looked at.
+/// - **The incentive before the safety criterion.** A side is chosen only if wanted, which
+///   needs both; the incentive takes one lane query and one IDM call, the safety criterion
+///   another lane query, the room check and the new follower's IDM — asked only for a side
+///   whose incentive clears `a_th`.
+///
+/// Every value computed is the expression [`Surroundings::evaluate`] computes
+/// (`x + 0·0 = x` for the incentive `x > a_th ≥ 0`), so the decision is that of
+/// [`decide_with`] (`lazy_decision_equals_the_whole_evaluation` checks it on random scenes).
+fn decide_impolite<Q: LaneQueries + ?Sized>(
+    lanes: &Q,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+    driver: &idm::Driver,
+) -> Option<i8> {
+    let scene = lanes.scene();
+    let me = scene.vehicle(r);
+    let threshold = driver.params().a_threshold;
+    let own_leader = lanes.leader_in_lane(r, me.half_lane / 2, None, params);
+    let a_e = driver.acceleration(me.v, as_idm_leader(own_leader));
+    // `x > a_th`, as `wanted` compares (a NaN is not wanted either way).
+    let clears = |incentive: f32| incentive > threshold;
+    if !clears(driver.acceleration(me.v, None) - a_e) {
+        return None;
+    }
+    let mut best = None;
+    for dir in [-1i8, 1] {
+        let Some(target) = target_lane(me.half_lane, dir) else {
+            continue;
+        };
+        let leader = lanes.leader_in_lane(r, target, None, params);
+        let incentive = driver.acceleration(me.v, as_idm_leader(leader)) - a_e;
+        if !clears(incentive) {
+            continue;
+        }
+        let follower = lanes.follower_in_lane(r, target, None, params);
+        let new_follower_accel = follower.map(|n| {
+            idm_towards(
+                scene,
+                drivers,
+                params,
+                n.index,
+                Some(as_leader_of(scene, r, n)),
+            )
+        });
+        let room = authors_room(me.v, leader, follower, params);
+        if safe(room, new_follower_accel, driver.params()) {
+            best = preferred(best, dir, incentive, params.authors());
+        }
+    }
+    best.map(|(d, _)| d)
+}
+
+/// The better of the wanted side so far, `best`, and a wanted side `dir` with `incentive`: the
+/// larger incentive; an exact tie keeps `best` (right, tried first) or, with `ties_left`, goes
+/// to `dir` (left, tried second).
+fn preferred(
+    best: Option<(i8, f32)>,
+    dir: i8,
+    incentive: f32,
+    ties_left: bool,
+) -> Option<(i8, f32)> {
+    match best {
+        Some((_, g)) if !(incentive > g || (ties_left && incentive == g)) => best,
+        _ => Some((dir, incentive)),
+    }
+}
+
 /// MOBIL's decision from precomputed surroundings ([`both_sides`]) for `driver`: the wanted
 /// side with the larger incentive; on an exact tie, right (paper text) or left (the authors'
 /// `MOBIL.jl`, `left_crit >= right_crit`).
@@ -412,9 +491,8 @@ pub fn decide_with(sides: &[Option<Surroundings>; 2], driver: &idm::Driver) -> O
     for (dir, side) in [-1i8, 1].into_iter().zip(sides) {
         if let Some(s) = side {
             let e = s.evaluate(driver);
-            let better = |g: f32| e.incentive > g || (s.ties_left && e.incentive == g);
-            if e.wanted() && best.is_none_or(|(_, g)| better(g)) {
-                best = Some((dir, e.incentive));
+            if e.wanted() {
+                best = preferred(best, dir, e.incentive, s.ties_left);
             }
         }
     }
@@ -607,8 +685,12 @@ mod tests {
         use crate::scene::{N_MAX, Order, Ordered};
         let sampler = DriverSampler::paper();
         let mut rng = Rng::from_seed(7);
-        let mut counts = [0usize; 3];
-        for preset in [crate::Preset::PaperText, crate::Preset::Authors] {
+        // Per preset: the authors' impolite drivers take their own path ([`decide_impolite`]).
+        let mut counts = [[0usize; 3]; 2];
+        for (k, preset) in [crate::Preset::PaperText, crate::Preset::Authors]
+            .into_iter()
+            .enumerate()
+        {
             let p = Params::preset(preset, crate::Case::Continuous);
             for _ in 0..400 {
                 let n = 1 + rng.below(N_MAX as u32) as usize;
@@ -634,11 +716,11 @@ mod tests {
                     let whole = decide_with(&both_sides(&s, &d, &p, r), &d.idm(&s, r, &p));
                     assert_eq!(decide_in(&lanes, &d, &p, r), whole, "{preset:?} r {r}");
                     assert_eq!(decide_in(&s, &d, &p, r), whole, "{preset:?} r {r}");
-                    counts[whole.map_or(0, |dir| (dir + 3) as usize / 2)] += 1;
+                    counts[k][whole.map_or(0, |dir| (dir + 3) as usize / 2)] += 1;
                 }
             }
         }
-        // Both directions and staying all happen.
-        assert!(counts.iter().all(|&c| c > 50), "{counts:?}");
+        // Both directions and staying all happen, on each preset.
+        assert!(counts.iter().flatten().all(|&c| c > 50), "{counts:?}");
     }
 }
