@@ -223,6 +223,27 @@ struct Candidate {
     new_follower_accel: Option<f32>,
 }
 
+/// `ã_n`: the IDM acceleration of the new follower `follower` (found by a lane query from `r`)
+/// behind `r` — MOBIL's safety criterion asks it of every candidate side.
+#[inline(always)]
+fn new_follower_accel(
+    scene: &Scene,
+    drivers: &Drivers,
+    params: &Params,
+    r: usize,
+    follower: Option<Neighbour>,
+) -> Option<f32> {
+    follower.map(|n| {
+        idm_towards(
+            scene,
+            drivers,
+            params,
+            n.index,
+            Some(as_leader_of(scene, r, n)),
+        )
+    })
+}
+
 /// The [`Candidate`] change of vehicle `r` in direction `dir`; `None` off the road.
 fn candidate<Q: LaneQueries + ?Sized>(
     lanes: &Q,
@@ -237,15 +258,7 @@ fn candidate<Q: LaneQueries + ?Sized>(
     let leader = lanes.leader_in_lane(r, target, None, params);
     let follower = lanes.follower_in_lane(r, target, None, params);
     let room = !params.authors() || authors_room(me.v, leader, follower, params);
-    let new_follower_accel = follower.map(|n| {
-        idm_towards(
-            scene,
-            drivers,
-            params,
-            n.index,
-            Some(as_leader_of(scene, r, n)),
-        )
-    });
+    let new_follower_accel = new_follower_accel(scene, drivers, params, r, follower);
     Some(Candidate {
         target,
         leader,
@@ -451,15 +464,7 @@ fn decide_impolite<Q: LaneQueries + ?Sized>(
             continue;
         }
         let follower = lanes.follower_in_lane(r, target, None, params);
-        let new_follower_accel = follower.map(|n| {
-            idm_towards(
-                scene,
-                drivers,
-                params,
-                n.index,
-                Some(as_leader_of(scene, r, n)),
-            )
-        });
+        let new_follower_accel = new_follower_accel(scene, drivers, params, r, follower);
         let room = authors_room(me.v, leader, follower, params);
         if safe(room, new_follower_accel, driver.params()) {
             best = preferred(best, dir, incentive, params.authors());
