@@ -209,7 +209,7 @@ pub fn legal_actions(scene: &Scene, drivers: &Drivers, params: &Params) -> Actio
         // authors' code prunes both when the ego could not stop behind its leader, and then
         // (its "hack") allows only finishing the change.
         if params.authors()
-            && !authors_can_stop_behind_leader(scene, params, None, -params.b_max + 1.0)
+            && !authors_can_stop_behind(scene, params, scene.leader(0, params), -params.b_max + 1.0)
         {
             mask.insert(lane_action_towards(ego.lane_change));
             return mask;
@@ -226,12 +226,14 @@ pub fn legal_actions(scene: &Scene, drivers: &Drivers, params: &Params) -> Actio
         mask.insert(Action::AccUp);
     }
     let lane = ego.half_lane / 2;
-    let safe = |target: u8| {
-        if params.authors() {
-            authors_lane_change_is_safe(scene, params, target)
-        } else {
-            lane_change_is_safe(scene, drivers, params, target)
-        }
+    // The authors' test asks both sides about the same vehicle ahead in the ego's own lane:
+    // found once.
+    let own_leader = params
+        .authors()
+        .then(|| scene.leader_in_lane(0, lane, None, params));
+    let safe = |target: u8| match own_leader {
+        Some(own) => authors_pruning_is_safe(scene, params, own, target),
+        None => lane_change_is_safe(scene, drivers, params, target),
     };
     if lane > 0 && safe(lane - 1) {
         mask.insert(Action::Right);
@@ -247,19 +249,14 @@ fn lane_action_towards(dir: i8) -> Action {
 }
 
 /// The authors' first safety test (`no_crash_model.jl`, `is_safe` with `max_safe_acc`): the
-/// nearest vehicle ahead in the lanes the ego occupies — and in `target`, if given — leaves the ego
-/// a max safe acceleration above `above`.
-fn authors_can_stop_behind_leader(
+/// nearest vehicle ahead `lead` — in the lanes the ego occupies, and in the target lane of a change
+/// — leaves the ego a max safe acceleration above `above`.
+fn authors_can_stop_behind(
     scene: &Scene,
     params: &Params,
-    target: Option<u8>,
+    lead: Option<Neighbour>,
     above: f32,
 ) -> bool {
-    let own = scene.leader(0, params);
-    let lead = match target {
-        Some(t) => crate::scene::nearer(own, scene.leader_in_lane(0, t, None, params)),
-        None => own,
-    };
     lead.is_none_or(|l| {
         crate::model::max_safe_acceleration(l.gap, scene.ego.v, l.v, params.b_max, params.dt)
             > above
@@ -269,28 +266,35 @@ fn authors_can_stop_behind_leader(
 /// The authors' `is_safe` (`no_crash_model.jl`) for a lane change from the centre of a lane into
 /// `target`, with its two thresholds as parameters: the ego's max safe acceleration behind the
 /// nearest vehicle ahead in its own or the target lane must be above `front_above`
-/// (`authors_can_stop_behind_leader`); the nearest vehicle ahead in either lane must be more
+/// (`authors_can_stop_behind`); the nearest vehicle ahead in either lane must be more
 /// than `min_lane_change_gap` (one car length) away; and *every* vehicle behind in
 /// either lane must be more than that away with a max safe acceleration behind the ego of at
 /// least `rear_at_least` (an undefined one comes back as `−b_max`, which fails). Kinematic: no
-/// IDM or MOBIL test of the vehicles' intentions.
+/// IDM or MOBIL test of the vehicles' intentions. `own_leader` is the ego's leader in its own
+/// lane `half_lane / 2` (`legal_actions` finds it once for both sides).
 fn authors_is_safe(
     scene: &Scene,
     params: &Params,
+    own_leader: Option<Neighbour>,
     target: u8,
     front_above: f32,
     rear_at_least: f32,
 ) -> bool {
-    if !authors_can_stop_behind_leader(scene, params, Some(target), front_above) {
+    let in_target = scene.leader_in_lane(0, target, None, params);
+    let ahead = crate::scene::nearer(own_leader, in_target);
+    // The first test looks ahead in every lane the ego occupies: for a centred ego that is its
+    // own lane, the vehicle `ahead` already is.
+    let front = if scene.ego.is_between_lanes() {
+        crate::scene::nearer(scene.leader(0, params), in_target)
+    } else {
+        ahead
+    };
+    if !authors_can_stop_behind(scene, params, front, front_above) {
         return false;
     }
     let own = scene.ego.half_lane / 2;
     let ego = scene.ego;
     let margin = params.min_lane_change_gap;
-    let ahead = crate::scene::nearer(
-        scene.leader_in_lane(0, own, None, params),
-        scene.leader_in_lane(0, target, None, params),
-    );
     if ahead.is_some_and(|l| l.gap <= margin) {
         return false;
     }
@@ -311,8 +315,19 @@ fn authors_is_safe(
 /// steps", their comment): the ego can brake hard enough behind the vehicle ahead, and every
 /// vehicle behind can brake hard enough behind the ego.
 pub fn authors_lane_change_is_safe(scene: &Scene, params: &Params, target: u8) -> bool {
+    let own = scene.leader_in_lane(0, scene.ego.half_lane / 2, None, params);
+    authors_pruning_is_safe(scene, params, own, target)
+}
+
+/// [`authors_lane_change_is_safe`] with the ego's leader in its own lane given.
+fn authors_pruning_is_safe(
+    scene: &Scene,
+    params: &Params,
+    own_leader: Option<Neighbour>,
+    target: u8,
+) -> bool {
     let hard = -params.b_max + 1.0;
-    authors_is_safe(scene, params, target, hard, hard)
+    authors_is_safe(scene, params, own_leader, target, hard, hard)
 }
 
 /// The same check for a heuristic's (non-semantic) lane change — the authors' exit baseline and
@@ -328,7 +343,8 @@ pub fn authors_heuristic_lane_change_is_safe(
     ego_acc: f32,
 ) -> bool {
     let max_accel = 1.5 * crate::params::DriverParams::AGGRESSIVE.a;
-    authors_is_safe(scene, params, target, ego_acc, max_accel)
+    let own = scene.leader_in_lane(0, scene.ego.half_lane / 2, None, params);
+    authors_is_safe(scene, params, own, target, ego_acc, max_accel)
 }
 
 #[cfg(test)]
