@@ -361,31 +361,7 @@ impl GenerativeModel {
             leader[i] = l.map_or(usize::MAX, |l| l.index);
             accel[i] = self.acceleration(scene, drivers, i, l, rng);
         }
-
-        // Front to back, so each leader's new position is known before its follower's cap.
-        let mut new_x = [0.0f32; N_MAX + 1];
-        let mut new_v = [0.0f32; N_MAX + 1];
-        let mut done = [false; N_MAX + 1];
-        for &i in order.rear_to_front().iter().rev() {
-            let i = i as usize;
-            let me = *scene.vehicle(i);
-            let mut a = accel[i];
-            let l = leader[i];
-            if i > 0 && l < n && done[l] {
-                let half = 0.5 * (scene.length(i, p) + scene.length(l, p));
-                let allowed = new_x[l] - me.x - half - p.noise_min_gap;
-                a = min(a, acceleration_cap(me.v, allowed, p.dt));
-            }
-            let (dx, v) = integrate(me.v, a, p.dt);
-            new_x[i] = me.x + dx;
-            new_v[i] = v;
-            done[i] = true;
-        }
-        for i in 0..n {
-            let car = scene.vehicle_mut(i);
-            car.x = new_x[i];
-            car.v = new_v[i];
-        }
+        integrate_capped(scene, order, &accel, &leader, p);
     }
 
     /// Step 3 for vehicle `i` behind `leader`: IDM, then a surrounding vehicle's noise, then
@@ -493,14 +469,10 @@ impl GenerativeModel {
     }
 }
 
-/// Steps 4–5 of [`TrafficUpdate::Simultaneous`]: the noise cap and the integration, the same
-/// arithmetic as the sequential step's `longitudinal` with the leaders given. Front to back, so
-/// each leader's new position is known before its follower's cap; a surrounding car keeps
-/// `noise_min_gap` to its `leader`'s new position.
-// The sequential step keeps its own copy of this loop: calling this function (even inlined, or
-// as a macro) cost it +0.28 M instructions of 122.8 M for the search's 2000 iterations
-// (callgrind), the search's hot path for an option the deployed presets do not use.
-#[cfg(feature = "authors-update")]
+/// Steps 4–5, both updates': the noise cap and the integration. Front to back, so each leader's
+/// new position is known before its follower's cap; a surrounding car keeps `noise_min_gap` to
+/// its `leader`'s new position.
+#[inline(always)]
 fn integrate_capped(
     scene: &mut Scene,
     order: &Order,
