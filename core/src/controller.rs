@@ -40,7 +40,8 @@ use crate::error::Error;
 use crate::model::{Case, GenerativeModel};
 use crate::network::NetworkF32;
 use crate::network::baked;
-use crate::network::int8::NetworkI8;
+use crate::network::int8::{NetworkI8, QuantizedNetwork};
+use crate::network::slot_cache::SlotEntry;
 use crate::observation::Observation;
 use crate::scene::{Drivers, Scene};
 use crate::search::{
@@ -134,12 +135,27 @@ pub enum Start<'a> {
 /// `St` is what a tree node keeps of its scene: the [`Scene`] (exact, the default) or a
 /// [`CompactScene`] ([`CompactPaperController`]).
 #[derive(Clone, Debug)]
-pub struct Controller<S, B, St = Scene> {
+pub struct Controller<S, B, St = Scene, Memo = [SlotEntry; SLOT_CACHE_ENTRIES]> {
     planner: Planner<S, B, St>,
     model: GenerativeModel,
     network: EvaluatorKind,
     configured: bool,
+    slot_cache: Memo,
 }
+
+/// The slots a controller's int8 network remembers within a decision
+/// ([`crate::network::slot_cache`]), unless its type says otherwise: 37 bytes each, 132 608 B,
+/// which keeps [`PaperController`] under 1 MiB. On the validation seed 8000 (one exit episode
+/// of MCTS/NN, `authors`) 79 % of the slot lookups find their slot with 4096 entries, 60 % with
+/// 1024; on the constructed full-sensor-range scene 44 % with 4096 (its 20 × 2000 slots hold
+/// ≈ 11 000 distinct vehicles).
+pub const SLOT_CACHE_ENTRIES: usize = 3584;
+
+/// The slots [`CompactPaperController`] remembers: none. Its tree and filter take 505 640 of
+/// its 512 KiB, and the Cortex-M4F firmware's statics and stack leave 2.6 KB of the rest: room
+/// for some 60 entries, which would keep too few slots to pay for themselves (a slot that is
+/// remembered is requantised on its own, one that is not is pooled before requantising).
+pub const COMPACT_SLOT_CACHE_ENTRIES: usize = 0;
 
 /// The paper's preset: a tree for n = 2000 iterations and the particle filter with M = 500
 /// particles for each of N_max = 20 tracks.
@@ -148,11 +164,15 @@ pub type PaperController = Controller<[Node<Scene>; 2001], ParticleFilter<500>>;
 /// The paper's preset with [`CompactScene`] nodes: the same capacities in less than 512 KiB, for
 /// microcontrollers with that much SRAM. Lossy (see [`crate::search::compact`]): its decisions
 /// are not bit-identical to [`PaperController`]'s, and its evaluations are measured separately.
-pub type CompactPaperController =
-    Controller<[Node<CompactScene>; 2001], ParticleFilter<500>, CompactScene>;
+pub type CompactPaperController = Controller<
+    [Node<CompactScene>; 2001],
+    ParticleFilter<500>,
+    CompactScene,
+    [SlotEntry; COMPACT_SLOT_CACHE_ENTRIES],
+>;
 
-impl<St: NodeState<State = Scene>, const N: usize, const M: usize>
-    Controller<[Node<St>; N], ParticleFilter<M>, St>
+impl<St: NodeState<State = Scene>, const N: usize, const M: usize, const K: usize>
+    Controller<[Node<St>; N], ParticleFilter<M>, St, [SlotEntry; K]>
 {
     /// An unconfigured controller with room for `N` nodes and `M` particles per track;
     /// `const` and all zero bytes, so a `static` one sits in `.bss`. Call
@@ -171,30 +191,37 @@ impl<St: NodeState<State = Scene>, const N: usize, const M: usize>
             model: GenerativeModel::ZEROED,
             network: EvaluatorKind::BakedI8,
             configured: false,
+            slot_cache: [SlotEntry::EMPTY; K],
         }
     }
 }
 
-impl<St: NodeState<State = Scene>, const N: usize, const M: usize> Default
-    for Controller<[Node<St>; N], ParticleFilter<M>, St>
+impl<St: NodeState<State = Scene>, const N: usize, const M: usize, const K: usize> Default
+    for Controller<[Node<St>; N], ParticleFilter<M>, St, [SlotEntry; K]>
 {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: Belief>
-    Controller<S, B, St>
+impl<
+    St: NodeState<State = Scene>,
+    S: AsRef<[Node<St>]> + AsMut<[Node<St>]>,
+    B: Belief,
+    Memo: AsMut<[SlotEntry]>,
+> Controller<S, B, St, Memo>
 {
-    /// An unconfigured controller over caller-provided tree storage and belief (on the host: a
-    /// boxed slice of nodes and a boxed filter, so nothing megabyte-sized lands on a stack).
-    pub fn with_storage(storage: S, belief: B) -> Result<Self, Error> {
+    /// An unconfigured controller over caller-provided tree storage, belief and slot memo (on
+    /// the host: a boxed slice of nodes, a boxed filter and a boxed slice of entries, so
+    /// nothing megabyte-sized lands on a stack; `[]` for no memo).
+    pub fn with_storage(storage: S, belief: B, slot_cache: Memo) -> Result<Self, Error> {
         let planner = Planner::with_storage(storage, SearchConfig::MCTS_NN, 0)?.with_belief(belief);
         Ok(Self {
             planner,
             model: GenerativeModel::ZEROED,
             network: EvaluatorKind::BakedI8,
             configured: false,
+            slot_cache,
         })
     }
 
@@ -261,8 +288,8 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
         let (params, case) = (model.params(), model.case());
         match network {
             EvaluatorKind::BakedI8 => {
-                let mut ev = NetworkI8::new(baked::i8_network(params.preset, case), params, case);
-                self.run(&model, start, &mut ev, budget, clock)
+                let network = baked::i8_network(params.preset, case);
+                self.decide_with_network(network, start, budget, clock)
             }
             EvaluatorKind::BakedF32 => {
                 let mut ev = NetworkF32 {
@@ -270,13 +297,31 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
                     params,
                     case,
                 };
-                self.run(&model, start, &mut ev, budget, clock)
+                Self::run(&mut self.planner, &model, start, &mut ev, budget, clock)
             }
             EvaluatorKind::Uniform => {
                 let mut ev = UniformEvaluator { value: 0.0 };
-                self.run(&model, start, &mut ev, budget, clock)
+                Self::run(&mut self.planner, &model, start, &mut ev, budget, clock)
             }
         }
+    }
+
+    /// Decides from `start` with an int8 network of the caller's instead of the configured
+    /// evaluator (the host's run-time weights), looking slots up in the controller's memo as
+    /// the baked network does ([`crate::network::slot_cache`]).
+    pub fn decide_with_network<C: Clock + ?Sized>(
+        &mut self,
+        network: &QuantizedNetwork,
+        start: Start<'_>,
+        budget: Budget,
+        clock: &C,
+    ) -> Result<Decision, Error> {
+        self.check()?;
+        let model = self.model;
+        let (params, case) = (model.params(), model.case());
+        let mut ev =
+            NetworkI8::new(network, params, case).with_slot_cache(self.slot_cache.as_mut());
+        Self::run(&mut self.planner, &model, start, &mut ev, budget, clock)
     }
 
     /// Decides from `start` with a caller's evaluator instead of the configured one (the host's
@@ -290,24 +335,23 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
     ) -> Result<Decision, Error> {
         self.check()?;
         let model = self.model;
-        self.run(&model, start, evaluator, budget, clock)
+        Self::run(&mut self.planner, &model, start, evaluator, budget, clock)
     }
 
-    fn run<E: Evaluator<Scene>, C: Clock + ?Sized>(
-        &mut self,
+    /// One decision of `planner` (not `self`: the evaluator may hold the slot memo).
+    fn run<E: Evaluator<Scene>, K: Clock + ?Sized>(
+        planner: &mut Planner<S, B, St>,
         model: &GenerativeModel,
         start: Start<'_>,
         evaluator: &mut E,
         budget: Budget,
-        clock: &C,
+        clock: &K,
     ) -> Result<Decision, Error> {
         match start {
-            Start::Belief => self
-                .planner
-                .decide_from_belief(model, evaluator, budget, clock),
-            Start::State(scene, drivers) => self
-                .planner
-                .decide(model, drivers, scene, evaluator, budget, clock),
+            Start::Belief => planner.decide_from_belief(model, evaluator, budget, clock),
+            Start::State(scene, drivers) => {
+                planner.decide(model, drivers, scene, evaluator, budget, clock)
+            }
         }
     }
 
@@ -320,7 +364,7 @@ impl<St: NodeState<State = Scene>, S: AsRef<[Node<St>]> + AsMut<[Node<St>]>, B: 
     }
 }
 
-impl<S, B, St> Controller<S, B, St> {
+impl<S, B, St, Memo> Controller<S, B, St, Memo> {
     /// Whether [`Controller::configure`] has been called.
     pub fn is_configured(&self) -> bool {
         self.configured

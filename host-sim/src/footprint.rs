@@ -19,9 +19,12 @@ use crate::Result;
 use serde::Serialize;
 use zerodrive_core::Case;
 use zerodrive_core::belief::PaperFilter;
-use zerodrive_core::controller::{CompactPaperController, PaperController, Setup};
+use zerodrive_core::controller::{
+    CompactPaperController, PaperController, SLOT_CACHE_ENTRIES, Setup,
+};
 use zerodrive_core::network::NetworkWeights;
 use zerodrive_core::network::int8::QuantizedNetwork;
+use zerodrive_core::network::slot_cache::SlotEntry;
 use zerodrive_core::scene::Scene;
 use zerodrive_core::search::{Budget, CompactScene, NoClock, Node};
 
@@ -39,6 +42,8 @@ pub struct Footprint {
     pub node: usize,
     /// The particle filter's share.
     pub filter_ram: usize,
+    /// The slot memo's share ([`SLOT_CACHE_ENTRIES`] entries).
+    pub slot_memo_ram: usize,
     /// Everything else (configuration, random state, seed).
     pub other_ram: usize,
     /// The 1 MiB target.
@@ -65,6 +70,7 @@ pub fn measure(probe: Option<&std::path::Path>) -> Result<Footprint> {
     let tree = node * 2001;
     let filter = std::mem::size_of::<PaperFilter>();
     let planner = std::mem::size_of::<PaperController>();
+    let memo = std::mem::size_of::<[SlotEntry; SLOT_CACHE_ENTRIES]>();
     let f32c = std::mem::size_of::<NetworkWeights>();
     let i8c = std::mem::size_of::<QuantizedNetwork>();
     let stack = match probe {
@@ -76,7 +82,8 @@ pub fn measure(probe: Option<&std::path::Path>) -> Result<Footprint> {
         tree_ram: tree,
         node,
         filter_ram: filter,
-        other_ram: planner.saturating_sub(tree + filter),
+        slot_memo_ram: memo,
+        other_ram: planner.saturating_sub(tree + filter + memo),
         ram_target: 1 << 20,
         compact_planner_ram: std::mem::size_of::<CompactPaperController>(),
         compact_node: std::mem::size_of::<Node<CompactScene>>(),
@@ -193,6 +200,10 @@ impl Footprint {
             "  belief        {:>9} B  ({:.1} KiB)\n",
             self.filter_ram,
             kib(self.filter_ram)
+        );
+        t += &format!(
+            "  slot memo     {:>9} B  ({SLOT_CACHE_ENTRIES} vehicles remembered within a decision)\n",
+            self.slot_memo_ram
         );
         t += &format!("  other         {:>9} B\n", self.other_ram);
         t += &format!(

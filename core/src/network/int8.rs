@@ -31,6 +31,7 @@ use super::quantize::{
     ActivationQuant, LANES, MAX_LAYER_INPUTS, activation_params, quantize_activation,
     quantize_layer, relu_floor, requant_shift, requantize_shifted,
 };
+use super::slot_cache::{SlotCache, SlotEntry};
 use super::weights::{Dense, NetworkWeights};
 use super::{ActivationRanges, NetworkOutput};
 use crate::action::ActionMask;
@@ -461,6 +462,10 @@ with_layers!(quantized_network);
 /// slots takes them: the same for every forward pass of a network ([`QuantizedNetwork::padding`]).
 pub type Padding = [i32; SLOT_WIDTH];
 
+/// slot2's int8 outputs of an empty slot ([`QuantizedNetwork::pooled_padding`]), as
+/// [`QuantizedNetwork::forward_cached`] pools them.
+pub type PooledPadding = [i8; SLOT_WIDTH];
+
 impl QuantizedNetwork {
     /// The int8 forward pass.
     pub fn forward(&self, f: &Features) -> NetworkOutput {
@@ -513,6 +518,47 @@ impl QuantizedNetwork {
                 }
             }
         }
+        self.forward_pooled(f, x)
+    }
+
+    /// [`Self::forward_padded`] with each filled slot looked up in `cache` first (and
+    /// remembered there): the same output bit for bit, a remembered slot costing a lookup and
+    /// 32 maxima instead of both slot layers. `padding` is [`Self::pooled_padding`] (`None`,
+    /// or a network that does not pool accumulators: the plain pass).
+    pub fn forward_cached(
+        &self,
+        f: &Features,
+        padding: Option<(&Padding, &PooledPadding)>,
+        cache: &mut SlotCache<'_>,
+    ) -> NetworkOutput {
+        let Some((_, pooled_padding)) = padding.filter(|_| self.pools_accumulators()) else {
+            return self.forward_padded(f, padding.map(|(sums, _)| sums));
+        };
+        let filled = f.filled.min(SLOTS);
+        let mut x = [i8::MIN; DENSE1_IN];
+        let pooled = &mut x[..SLOT_WIDTH];
+        // The pool over the slots' int8 outputs: requantising is non-decreasing in the sum
+        // (QDense::requantize), so the largest output is the requantised largest sum — the
+        // bits of forward_padded, which pools the sums first.
+        if filled < SLOTS {
+            pooled.copy_from_slice(pooled_padding);
+        }
+        let mut h1 = Live::new();
+        for slot in &f.slots[..filled] {
+            let q = self.quantize_slot(slot);
+            let outputs = cache.outputs(q, |out| self.slot_outputs(&q, &mut h1, out));
+            for (p, o) in pooled.iter_mut().zip(outputs) {
+                *p = (*p).max(o);
+            }
+        }
+        self.forward_pooled(f, x)
+    }
+
+    /// The pass from the pooled slots in `x[..SLOT_WIDTH]` on: the ego features, the dense
+    /// layers and both heads.
+    #[inline(always)]
+    fn forward_pooled(&self, f: &Features, mut x: [i8; DENSE1_IN]) -> NetworkOutput {
+        let a = &self.activations;
         for (q, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {
             *q = quantize_activation(e, a[2]);
         }
@@ -551,6 +597,17 @@ impl QuantizedNetwork {
         }
     }
 
+    /// The padding's slot2 outputs, as [`Self::forward_cached`] pools them: its sums
+    /// ([`Self::padding`]) requantised with the bias.
+    pub fn pooled_padding(&self, padding: &Padding) -> PooledPadding {
+        let z2 = self.activations[2].zero_point;
+        core::array::from_fn(|c| {
+            let b = self.slot2.bias[c];
+            self.slot2
+                .requantize(c, padding[c].saturating_add(b), z2, true)
+        })
+    }
+
     /// The sums of an empty slot for [`Self::forward_padded`] (computed as the forward
     /// pass computes a slot, so the output is the same bit for bit); `None` for a network that
     /// does not pool accumulators (a hand-made one with a negative slot2 multiplier).
@@ -571,14 +628,43 @@ impl QuantizedNetwork {
     /// slot1 of one slot's features, as slot2's live inputs in `h1`.
     #[inline(always)]
     fn slot_hidden(&self, slot: &[f32; SLOT_FEATURES], h1: &mut Live<SLOT_WIDTH>) {
+        self.slot_hidden_quantized(&self.quantize_slot(slot), h1);
+    }
+
+    /// A slot's features as slot1's int8 inputs.
+    #[inline(always)]
+    fn quantize_slot(&self, slot: &[f32; SLOT_FEATURES]) -> [i8; SLOT_FEATURES] {
+        slot.map(|v| quantize_activation(v, self.activations[0]))
+    }
+
+    /// [`Self::slot_hidden`] of the quantised slot `x`.
+    #[inline(always)]
+    fn slot_hidden_quantized(&self, x: &[i8; SLOT_FEATURES], h1: &mut Live<SLOT_WIDTH>) {
         let a = &self.activations;
-        let x = slot.map(|v| quantize_activation(v, a[0]));
         self.slot1.relu_live_into(
-            &self.slot1.live(&x),
+            &self.slot1.live(x),
             a[1].zero_point,
             self.slot2.input_zero,
             h1,
         );
+    }
+
+    /// slot2's int8 outputs (bias, requantisation, ReLU) of the quantised slot `x` into `out`
+    /// (`h1`: scratch).
+    #[inline(always)]
+    fn slot_outputs(
+        &self,
+        x: &[i8; SLOT_FEATURES],
+        h1: &mut Live<SLOT_WIDTH>,
+        out: &mut [i8; SLOT_WIDTH],
+    ) {
+        self.slot_hidden_quantized(x, h1);
+        let z2 = self.activations[2].zero_point;
+        self.slot2.for_each_accumulator(h1, |c, a| {
+            if let Some(o) = out.get_mut(c) {
+                *o = self.slot2.requantize(c, a, z2, true);
+            }
+        });
     }
 
     /// One slot's slot2 sums without the bias max-pooled into `most` (`h1`: scratch).
@@ -599,7 +685,7 @@ impl QuantizedNetwork {
 }
 
 /// The int8 network as the search's evaluator (the deployed path).
-#[derive(Clone, Copy, Debug)]
+#[derive(Debug)]
 pub struct NetworkI8<'a> {
     /// The quantised network.
     pub network: &'a QuantizedNetwork,
@@ -607,28 +693,51 @@ pub struct NetworkI8<'a> {
     pub params: &'a Params,
     /// The case (for ξ6).
     pub case: Case,
-    /// The network's [`Padding`], computed once for the search's thousands of passes.
-    padding: Option<Padding>,
+    /// The network's [`Padding`] and its [`PooledPadding`], computed once for the search's
+    /// thousands of passes.
+    padding: Option<(Padding, PooledPadding)>,
+    /// Where slots are looked up ([`Self::with_slot_cache`]); without one every slot is
+    /// computed.
+    cache: Option<SlotCache<'a>>,
 }
 
 impl<'a> NetworkI8<'a> {
-    /// The evaluator of `network` for `params` and `case`.
+    /// The evaluator of `network` for `params` and `case`, computing every slot.
     pub fn new(network: &'a QuantizedNetwork, params: &'a Params, case: Case) -> Self {
         Self {
             network,
             params,
             case,
-            padding: network.padding(),
+            padding: network
+                .padding()
+                .map(|sums| (sums, network.pooled_padding(&sums))),
+            cache: None,
         }
+    }
+
+    /// The same evaluator looking slots up in `entries`, emptied first ([`SlotCache`]): the
+    /// same evaluations bit for bit, fewer slots computed. No entries, no memo: the plain pass
+    /// (which pools slot2's sums before requantising, cheaper than requantising every slot).
+    pub fn with_slot_cache(mut self, entries: &'a mut [SlotEntry]) -> Self {
+        self.cache = (!entries.is_empty()).then(|| SlotCache::new(entries));
+        self
     }
 }
 
 impl Evaluator<Scene> for NetworkI8<'_> {
     fn evaluate(&mut self, state: &Scene, _legal: ActionMask) -> Evaluation {
         let f = Features::of(state, self.params, self.case);
-        self.network
-            .forward_padded(&f, self.padding.as_ref())
-            .evaluation(self.params.q_max())
+        let padding = self.padding.as_ref();
+        let out = match &mut self.cache {
+            Some(cache) => {
+                let padding = padding.map(|(sums, pooled)| (sums, pooled));
+                self.network.forward_cached(&f, padding, cache)
+            }
+            None => self
+                .network
+                .forward_padded(&f, padding.map(|(sums, _)| sums)),
+        };
+        out.evaluation(self.params.q_max())
     }
 }
 
@@ -646,6 +755,80 @@ mod tests {
                 assert_eq!(entry_column::<256>(e), i);
                 assert_eq!(entry_column::<512>(e), i);
                 assert_eq!(entry_multiplier(e), d as i32);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod slot_cache_tests {
+    use super::*;
+    use crate::network::baked;
+    use crate::network::slot_cache::SlotEntry;
+    use crate::params::Preset;
+
+    /// Features with `filled` slots drawn from a small pool of vehicles (so that slots repeat,
+    /// within a pass and between passes, as they do in a search), from the stream `seed`.
+    fn features(seed: &mut u64, filled: usize) -> Features {
+        let mut next = || {
+            *seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (*seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let pool: [[f32; SLOT_FEATURES]; 6] =
+            core::array::from_fn(|_| [next(), next() * 0.5, next(), next().signum()]);
+        let mut slots = [EMPTY_SLOT; SLOTS];
+        for s in &mut slots[..filled] {
+            let k = ((next() + 1.0) * 3.0) as usize;
+            *s = pool[k.min(5)];
+            if next() > 0.5 {
+                // A vehicle of its own, seen once.
+                s[0] = next();
+            }
+        }
+        Features {
+            ego: core::array::from_fn(|_| next()),
+            slots,
+            filled,
+        }
+    }
+
+    /// The memo changes no bit: the cached pass equals the plain one for every network, any
+    /// number of filled slots, with memos that remember everything, conflict, or hold one slot;
+    /// and it is consulted (the plain pass is not silently taken).
+    #[test]
+    fn the_cached_pass_gives_the_plain_pass_bit_for_bit() {
+        for preset in [Preset::PaperText, Preset::Authors] {
+            for case in [Case::Exit, Case::Continuous] {
+                let net = baked::i8_network(preset, case);
+                let sums = net.padding().expect("a quantised network pools its sums");
+                let pooled = net.pooled_padding(&sums);
+                for capacity in [1usize, 5, 64] {
+                    let mut entries = [SlotEntry::EMPTY; 64];
+                    let mut memo = SlotCache::new(&mut entries[..capacity]);
+                    let mut seed = 7 + capacity as u64;
+                    for pass in 0..60 {
+                        let f = features(&mut seed, pass % (SLOTS + 1));
+                        let plain = net.forward_padded(&f, Some(&sums));
+                        let cached = net.forward_cached(&f, Some((&sums, &pooled)), &mut memo);
+                        assert_eq!(
+                            plain.logits.map(f32::to_bits),
+                            cached.logits.map(f32::to_bits)
+                        );
+                        assert_eq!(plain.value_logit.to_bits(), cached.value_logit.to_bits());
+                    }
+                }
+                // A memo whose entry was planted with other outputs is what the pass reads:
+                // proof that a remembered slot is not computed again.
+                let f = features(&mut 3, 1);
+                let mut entries = [SlotEntry::EMPTY; 1];
+                let mut memo = SlotCache::new(&mut entries);
+                let key = net.quantize_slot(&f.slots[0]);
+                memo.outputs(key, |out| out.fill(127));
+                let planted = net.forward_cached(&f, Some((&sums, &pooled)), &mut memo);
+                let plain = net.forward_padded(&f, Some(&sums));
+                assert_ne!(planted, plain);
             }
         }
     }

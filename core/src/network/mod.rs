@@ -13,6 +13,7 @@
 //! - [`weights`]: the f32 weights as plain arrays (from RAM during training, or baked in).
 //! - [`quantize`]: the int8 arithmetic, shared with `build.rs`.
 //! - [`int8`]: the quantised network and its forward pass.
+//! - [`slot_cache`]: the memo of the slot layers the deployed int8 pass looks slots up in.
 //! - [`baked`]: the weights turned into constants by `core/build.rs`.
 
 pub mod baked;
@@ -20,6 +21,7 @@ pub mod features;
 pub mod int8;
 pub mod layers;
 pub mod quantize;
+pub mod slot_cache;
 pub mod weights;
 
 use crate::action::{Action, ActionMask};

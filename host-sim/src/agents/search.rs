@@ -18,8 +18,9 @@
 
 use zerodrive_core::action::Action;
 use zerodrive_core::belief::PaperFilter;
-use zerodrive_core::controller::{Controller, EvaluatorKind, Setup, Start};
+use zerodrive_core::controller::{Controller, EvaluatorKind, SLOT_CACHE_ENTRIES, Setup, Start};
 use zerodrive_core::network::int8::{NetworkI8, QuantizedNetwork};
+use zerodrive_core::network::slot_cache::SlotEntry;
 use zerodrive_core::network::{Features, NetworkF32, NetworkWeights};
 use zerodrive_core::observation::Observation;
 use zerodrive_core::rng::splitmix64;
@@ -82,7 +83,7 @@ pub type HostController = HostControllerOf<Scene>;
 
 /// [`HostController`] with [`CompactScene`] nodes (`--nodes compact`), the host twin of the
 /// core's `CompactPaperController`.
-pub type HostCompactController = Controller<Box<[Node<CompactScene>]>, BoxedFilter, CompactScene>;
+pub type HostCompactController = HostControllerOf<CompactScene>;
 
 /// What the search tree's nodes keep of a scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
@@ -109,8 +110,9 @@ pub fn host_controller(setup: Setup, iterations: u32) -> Result<HostController, 
     host_controller_with(setup, iterations)
 }
 
-/// The host controller whose tree nodes keep `St`.
-pub type HostControllerOf<St> = Controller<Box<[Node<St>]>, BoxedFilter, St>;
+/// The host controller whose tree nodes keep `St`, with a slot memo of the deployed size
+/// ([`SLOT_CACHE_ENTRIES`]) on the heap.
+pub type HostControllerOf<St> = Controller<Box<[Node<St>]>, BoxedFilter, St, Box<[SlotEntry]>>;
 
 /// A host controller whose nodes keep `St`, with room for `iterations` per decision.
 pub fn host_controller_with<St: NodeState<State = Scene>>(
@@ -121,7 +123,8 @@ pub fn host_controller_with<St: NodeState<State = Scene>>(
         return Err(Error::TooManyIterations);
     }
     let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
-    let mut c = Controller::with_storage(storage, BoxedFilter(Box::new(PaperFilter::new())))?;
+    let memo = vec![SlotEntry::EMPTY; SLOT_CACHE_ENTRIES].into_boxed_slice();
+    let mut c = Controller::with_storage(storage, BoxedFilter(Box::new(PaperFilter::new())), memo)?;
     c.configure(setup)?;
     Ok(c)
 }
@@ -188,7 +191,7 @@ pub struct RootRecord {
 }
 
 /// The evaluator of a [`Net`] for one decision: one type for the planner, whichever network.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub enum NetEvaluator<'a> {
     /// Uniform prior, constant value.
     Uniform(UniformEvaluator),
@@ -316,29 +319,27 @@ fn decide_with_controller<St: NodeState<State = Scene>>(
         })?;
     }
     let (params, case) = (model.params(), model.case());
-    let mut ev = net.evaluator(params, case);
     let budget = Budget::iterations(iterations);
+    // The int8 network looks its slots up in the controller's memo; the others are evaluators.
+    let decide = |c: &mut HostControllerOf<St>, start: Start<'_>| match net {
+        Net::I8(q) => c.decide_with_network(q, start, budget, &NoClock),
+        _ => c.decide_with(&mut net.evaluator(params, case), start, budget, &NoClock),
+    };
     let (decision, root) = match mode {
         BeliefMode::TrueState => (
-            c.decide_with(
-                &mut ev,
-                Start::State(input.scene, input.drivers),
-                budget,
-                &NoClock,
-            )?,
+            decide(c, Start::State(input.scene, input.drivers))?,
             Features::of(input.scene, params, case),
         ),
         BeliefMode::Omniscient => {
             let obs = sensor::observe(input.scene, params);
             let scene = obs.to_scene(params)?;
             let drivers = sensor::true_drivers(&obs, input.drivers);
-            let start = Start::State(&scene, &drivers);
-            let d = c.decide_with(&mut ev, start, budget, &NoClock)?;
+            let d = decide(c, Start::State(&scene, &drivers))?;
             (d, Features::of(&scene, params, case))
         }
         BeliefMode::Pf => {
             c.observe(&sensor::observe(input.scene, params))?;
-            let d = c.decide_with(&mut ev, Start::Belief, budget, &NoClock)?;
+            let d = decide(c, Start::Belief)?;
             let scene = c.belief().scene().unwrap_or(input.scene);
             (d, Features::of(scene, params, case))
         }
