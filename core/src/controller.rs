@@ -41,7 +41,7 @@ use crate::model::{Case, GenerativeModel};
 use crate::network::NetworkF32;
 use crate::network::baked;
 use crate::network::int8::{NetworkI8, QuantizedNetwork};
-use crate::network::slot_cache::SlotEntry;
+use crate::network::slot_cache::SlotSet;
 use crate::observation::Observation;
 use crate::scene::{Drivers, Scene};
 use crate::search::{
@@ -135,7 +135,7 @@ pub enum Start<'a> {
 /// `St` is what a tree node keeps of its scene: the [`Scene`] (exact, the default) or a
 /// [`CompactScene`] ([`CompactPaperController`]).
 #[derive(Clone, Debug)]
-pub struct Controller<S, B, St = Scene, Memo = [SlotEntry; SLOT_CACHE_ENTRIES]> {
+pub struct Controller<S, B, St = Scene, Memo = [SlotSet; SLOT_CACHE_SETS]> {
     planner: Planner<S, B, St>,
     model: GenerativeModel,
     network: EvaluatorKind,
@@ -143,19 +143,17 @@ pub struct Controller<S, B, St = Scene, Memo = [SlotEntry; SLOT_CACHE_ENTRIES]> 
     slot_cache: Memo,
 }
 
-/// The slots a controller's int8 network remembers within a decision
-/// ([`crate::network::slot_cache`]), unless its type says otherwise: 37 bytes each, 132 608 B,
-/// which keeps [`PaperController`] under 1 MiB. On the validation seed 8000 (one exit episode
-/// of MCTS/NN, `authors`) 79 % of the slot lookups find their slot with 4096 entries, 60 % with
-/// 1024; on the constructed full-sensor-range scene 44 % with 4096 (its 20 × 2000 slots hold
-/// ≈ 11 000 distinct vehicles).
-pub const SLOT_CACHE_ENTRIES: usize = 3584;
+/// The sets of four vehicles a controller's int8 network remembers within a decision
+/// ([`crate::network::slot_cache`]), unless its type says otherwise: 4000 vehicles in
+/// 146 000 B, which keeps [`PaperController`] under 1 MiB.
+pub const SLOT_CACHE_SETS: usize = 1000;
 
-/// The slots [`CompactPaperController`] remembers: none. Its tree and filter take 505 640 of
+/// The sets [`CompactPaperController`] remembers: none. Its tree and filter take 505 640 of
 /// its 512 KiB, and the Cortex-M4F firmware's statics and stack leave 2.6 KB of the rest: room
-/// for some 60 entries, which would keep too few slots to pay for themselves (a slot that is
-/// remembered is requantised on its own, one that is not is pooled before requantising).
-pub const COMPACT_SLOT_CACHE_ENTRIES: usize = 0;
+/// for some 70 vehicles, which would find too few slots to pay for themselves (a slot that is
+/// remembered is requantised on its own, while the plain pass pools the sums of all slots
+/// before requantising once).
+pub const COMPACT_SLOT_CACHE_SETS: usize = 0;
 
 /// The paper's preset: a tree for n = 2000 iterations and the particle filter with M = 500
 /// particles for each of N_max = 20 tracks.
@@ -168,11 +166,11 @@ pub type CompactPaperController = Controller<
     [Node<CompactScene>; 2001],
     ParticleFilter<500>,
     CompactScene,
-    [SlotEntry; COMPACT_SLOT_CACHE_ENTRIES],
+    [SlotSet; COMPACT_SLOT_CACHE_SETS],
 >;
 
 impl<St: NodeState<State = Scene>, const N: usize, const M: usize, const K: usize>
-    Controller<[Node<St>; N], ParticleFilter<M>, St, [SlotEntry; K]>
+    Controller<[Node<St>; N], ParticleFilter<M>, St, [SlotSet; K]>
 {
     /// An unconfigured controller with room for `N` nodes and `M` particles per track;
     /// `const` and all zero bytes, so a `static` one sits in `.bss`. Call
@@ -191,13 +189,13 @@ impl<St: NodeState<State = Scene>, const N: usize, const M: usize, const K: usiz
             model: GenerativeModel::ZEROED,
             network: EvaluatorKind::BakedI8,
             configured: false,
-            slot_cache: [SlotEntry::EMPTY; K],
+            slot_cache: [SlotSet::EMPTY; K],
         }
     }
 }
 
 impl<St: NodeState<State = Scene>, const N: usize, const M: usize, const K: usize> Default
-    for Controller<[Node<St>; N], ParticleFilter<M>, St, [SlotEntry; K]>
+    for Controller<[Node<St>; N], ParticleFilter<M>, St, [SlotSet; K]>
 {
     fn default() -> Self {
         Self::new()
@@ -208,7 +206,7 @@ impl<
     St: NodeState<State = Scene>,
     S: AsRef<[Node<St>]> + AsMut<[Node<St>]>,
     B: Belief,
-    Memo: AsMut<[SlotEntry]>,
+    Memo: AsMut<[SlotSet]>,
 > Controller<S, B, St, Memo>
 {
     /// An unconfigured controller over caller-provided tree storage, belief and slot memo (on

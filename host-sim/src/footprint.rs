@@ -19,12 +19,10 @@ use crate::Result;
 use serde::Serialize;
 use zerodrive_core::Case;
 use zerodrive_core::belief::PaperFilter;
-use zerodrive_core::controller::{
-    CompactPaperController, PaperController, SLOT_CACHE_ENTRIES, Setup,
-};
+use zerodrive_core::controller::{CompactPaperController, PaperController, SLOT_CACHE_SETS, Setup};
 use zerodrive_core::network::NetworkWeights;
 use zerodrive_core::network::int8::QuantizedNetwork;
-use zerodrive_core::network::slot_cache::SlotEntry;
+use zerodrive_core::network::slot_cache::{SlotSet, WAYS};
 use zerodrive_core::scene::Scene;
 use zerodrive_core::search::{Budget, CompactScene, NoClock, Node};
 
@@ -42,7 +40,7 @@ pub struct Footprint {
     pub node: usize,
     /// The particle filter's share.
     pub filter_ram: usize,
-    /// The slot memo's share ([`SLOT_CACHE_ENTRIES`] entries).
+    /// The slot memo's share ([`SLOT_CACHE_SETS`] sets of [`WAYS`] vehicles).
     pub slot_memo_ram: usize,
     /// Everything else (configuration, random state, seed).
     pub other_ram: usize,
@@ -70,7 +68,7 @@ pub fn measure(probe: Option<&std::path::Path>) -> Result<Footprint> {
     let tree = node * 2001;
     let filter = std::mem::size_of::<PaperFilter>();
     let planner = std::mem::size_of::<PaperController>();
-    let memo = std::mem::size_of::<[SlotEntry; SLOT_CACHE_ENTRIES]>();
+    let memo = std::mem::size_of::<[SlotSet; SLOT_CACHE_SETS]>();
     let f32c = std::mem::size_of::<NetworkWeights>();
     let i8c = std::mem::size_of::<QuantizedNetwork>();
     let stack = match probe {
@@ -202,8 +200,9 @@ impl Footprint {
             kib(self.filter_ram)
         );
         t += &format!(
-            "  slot memo     {:>9} B  ({SLOT_CACHE_ENTRIES} vehicles remembered within a decision)\n",
-            self.slot_memo_ram
+            "  slot memo     {:>9} B  ({} vehicles remembered within a decision)\n",
+            self.slot_memo_ram,
+            SLOT_CACHE_SETS * WAYS
         );
         t += &format!("  other         {:>9} B\n", self.other_ram);
         t += &format!(

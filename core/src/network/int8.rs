@@ -31,7 +31,7 @@ use super::quantize::{
     ActivationQuant, LANES, MAX_LAYER_INPUTS, activation_params, quantize_activation,
     quantize_layer, relu_floor, requant_shift, requantize_shifted,
 };
-use super::slot_cache::{SlotCache, SlotEntry};
+use super::slot_cache::{SlotCache, SlotSet};
 use super::weights::{Dense, NetworkWeights};
 use super::{ActivationRanges, NetworkOutput};
 use crate::action::ActionMask;
@@ -547,7 +547,7 @@ impl QuantizedNetwork {
         for slot in &f.slots[..filled] {
             let q = self.quantize_slot(slot);
             let outputs = cache.outputs(q, |out| self.slot_outputs(&q, &mut h1, out));
-            for (p, o) in pooled.iter_mut().zip(outputs) {
+            for (p, &o) in pooled.iter_mut().zip(outputs) {
                 *p = (*p).max(o);
             }
         }
@@ -715,11 +715,11 @@ impl<'a> NetworkI8<'a> {
         }
     }
 
-    /// The same evaluator looking slots up in `entries`, emptied first ([`SlotCache`]): the
-    /// same evaluations bit for bit, fewer slots computed. No entries, no memo: the plain pass
-    /// (which pools slot2's sums before requantising, cheaper than requantising every slot).
-    pub fn with_slot_cache(mut self, entries: &'a mut [SlotEntry]) -> Self {
-        self.cache = (!entries.is_empty()).then(|| SlotCache::new(entries));
+    /// The same evaluator looking slots up in `sets`, emptied first ([`SlotCache`]): the same
+    /// evaluations bit for bit, fewer slots computed. No sets, no memo: the plain pass (which
+    /// pools slot2's sums before requantising, cheaper than requantising every slot).
+    pub fn with_slot_cache(mut self, sets: &'a mut [SlotSet]) -> Self {
+        self.cache = (!sets.is_empty()).then(|| SlotCache::new(sets));
         self
     }
 }
@@ -764,7 +764,7 @@ mod tests {
 mod slot_cache_tests {
     use super::*;
     use crate::network::baked;
-    use crate::network::slot_cache::SlotEntry;
+    use crate::network::slot_cache::SlotSet;
     use crate::params::Preset;
 
     /// Features with `filled` slots drawn from a small pool of vehicles (so that slots repeat,
@@ -804,10 +804,10 @@ mod slot_cache_tests {
                 let net = baked::i8_network(preset, case);
                 let sums = net.padding().expect("a quantised network pools its sums");
                 let pooled = net.pooled_padding(&sums);
-                for capacity in [1usize, 5, 64] {
-                    let mut entries = [SlotEntry::EMPTY; 64];
-                    let mut memo = SlotCache::new(&mut entries[..capacity]);
-                    let mut seed = 7 + capacity as u64;
+                for sets in [1usize, 2, 64] {
+                    let mut entries = [SlotSet::EMPTY; 64];
+                    let mut memo = SlotCache::new(&mut entries[..sets]);
+                    let mut seed = 7 + sets as u64;
                     for pass in 0..60 {
                         let f = features(&mut seed, pass % (SLOTS + 1));
                         let plain = net.forward_padded(&f, Some(&sums));
@@ -822,7 +822,7 @@ mod slot_cache_tests {
                 // A memo whose entry was planted with other outputs is what the pass reads:
                 // proof that a remembered slot is not computed again.
                 let f = features(&mut 3, 1);
-                let mut entries = [SlotEntry::EMPTY; 1];
+                let mut entries = [SlotSet::EMPTY; 1];
                 let mut memo = SlotCache::new(&mut entries);
                 let key = net.quantize_slot(&f.slots[0]);
                 memo.outputs(key, |out| out.fill(127));

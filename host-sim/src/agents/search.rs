@@ -18,9 +18,9 @@
 
 use zerodrive_core::action::Action;
 use zerodrive_core::belief::PaperFilter;
-use zerodrive_core::controller::{Controller, EvaluatorKind, SLOT_CACHE_ENTRIES, Setup, Start};
+use zerodrive_core::controller::{Controller, EvaluatorKind, SLOT_CACHE_SETS, Setup, Start};
 use zerodrive_core::network::int8::{NetworkI8, QuantizedNetwork};
-use zerodrive_core::network::slot_cache::SlotEntry;
+use zerodrive_core::network::slot_cache::SlotSet;
 use zerodrive_core::network::{Features, NetworkF32, NetworkWeights};
 use zerodrive_core::observation::Observation;
 use zerodrive_core::rng::splitmix64;
@@ -111,8 +111,8 @@ pub fn host_controller(setup: Setup, iterations: u32) -> Result<HostController, 
 }
 
 /// The host controller whose tree nodes keep `St`, with a slot memo of the deployed size
-/// ([`SLOT_CACHE_ENTRIES`]) on the heap.
-pub type HostControllerOf<St> = Controller<Box<[Node<St>]>, BoxedFilter, St, Box<[SlotEntry]>>;
+/// ([`SLOT_CACHE_SETS`]) on the heap.
+pub type HostControllerOf<St> = Controller<Box<[Node<St>]>, BoxedFilter, St, Box<[SlotSet]>>;
 
 /// A host controller whose nodes keep `St`, with room for `iterations` per decision.
 pub fn host_controller_with<St: NodeState<State = Scene>>(
@@ -123,7 +123,7 @@ pub fn host_controller_with<St: NodeState<State = Scene>>(
         return Err(Error::TooManyIterations);
     }
     let storage = vec![Node::EMPTY; iterations as usize + 1].into_boxed_slice();
-    let memo = vec![SlotEntry::EMPTY; SLOT_CACHE_ENTRIES].into_boxed_slice();
+    let memo = vec![SlotSet::EMPTY; SLOT_CACHE_SETS].into_boxed_slice();
     let mut c = Controller::with_storage(storage, BoxedFilter(Box::new(PaperFilter::new())), memo)?;
     c.configure(setup)?;
     Ok(c)
