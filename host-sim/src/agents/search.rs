@@ -198,7 +198,7 @@ pub enum NetEvaluator<'a> {
     /// The f32 network.
     F32(NetworkF32<'a>),
     /// The int8 network.
-    I8(NetworkI8<'a>),
+    I8(Box<NetworkI8<'a>>),
 }
 
 impl Evaluator<Scene> for NetEvaluator<'_> {
@@ -221,7 +221,7 @@ impl Net {
                 params,
                 case,
             }),
-            Net::I8(q) => NetEvaluator::I8(NetworkI8::new(q, params, case)),
+            Net::I8(q) => NetEvaluator::I8(Box::new(NetworkI8::new(q, params, case))),
         }
     }
 }
