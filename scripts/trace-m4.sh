@@ -29,11 +29,14 @@ densest='probe_scene(&counter, "densest scene", last);'
 typical='probe_scene(&counter, "typical replayed frame", &f.obs);'
 forward="QuantizedNetwork14forward_padded17h"
 g_step="GenerativeModel9step_rest17h"
+# The search's network call: the int8 evaluator (its pass, looking slots up in the memo, is
+# inlined into it).
+evaluate="NetworkI8.u20.as.u20.zerodrive_core..search..Evaluator"
 # By default one call is traced, to its return; `skip` calls are passed over first, and with
 # `to_next` the trace runs to the symbol's next call instead (one iteration per network call).
 skip=0; to_next=False
 case "${1:-}" in
-  iteration) symbol=$forward; marker='let observed = observation(&f.obs, f.step)'; skip=1000; to_next=True ;;
+  iteration) symbol=$evaluate; marker='let observed = observation(&f.obs, f.step)'; skip=1000; to_next=True ;;
   forward) symbol=$forward; marker=$densest ;;
   g-step) symbol=$g_step; marker=$densest ;;
   forward-typical) symbol=$forward; marker=$typical ;;

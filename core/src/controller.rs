@@ -145,7 +145,7 @@ pub struct Controller<S, B, St = Scene, Memo = [SlotSet; SLOT_CACHE_SETS]> {
 
 /// The sets of four vehicles a controller's int8 network remembers within a decision
 /// ([`crate::network::slot_cache`]), unless its type says otherwise: 4000 vehicles in
-/// 146 000 B, which keeps [`PaperController`] under 1 MiB.
+/// 148 000 B, which keeps [`PaperController`] under 1 MiB.
 pub const SLOT_CACHE_SETS: usize = 1000;
 
 /// The sets [`CompactPaperController`] remembers: none. Its tree and filter take 505 640 of

@@ -31,7 +31,7 @@ use super::quantize::{
     ActivationQuant, LANES, MAX_LAYER_INPUTS, activation_params, quantize_activation,
     quantize_layer, relu_floor, requant_shift, requantize_shifted,
 };
-use super::slot_cache::{SlotCache, SlotSet};
+use super::slot_cache::{PackedOutputs, Pool, SlotCache, SlotSet};
 use super::weights::{Dense, NetworkWeights};
 use super::{ActivationRanges, NetworkOutput};
 use crate::action::ActionMask;
@@ -462,9 +462,9 @@ with_layers!(quantized_network);
 /// slots takes them: the same for every forward pass of a network ([`QuantizedNetwork::padding`]).
 pub type Padding = [i32; SLOT_WIDTH];
 
-/// slot2's int8 outputs of an empty slot ([`QuantizedNetwork::pooled_padding`]), as
+/// slot2's int8 outputs of an empty slot ([`QuantizedNetwork::pooled_padding`]), packed as
 /// [`QuantizedNetwork::forward_cached`] pools them.
-pub type PooledPadding = [i8; SLOT_WIDTH];
+pub type PooledPadding = PackedOutputs;
 
 impl QuantizedNetwork {
     /// The int8 forward pass.
@@ -535,22 +535,22 @@ impl QuantizedNetwork {
             return self.forward_padded(f, padding.map(|(sums, _)| sums));
         };
         let filled = f.filled.min(SLOTS);
-        let mut x = [i8::MIN; DENSE1_IN];
-        let pooled = &mut x[..SLOT_WIDTH];
         // The pool over the slots' int8 outputs: requantising is non-decreasing in the sum
         // (QDense::requantize), so the largest output is the requantised largest sum — the
-        // bits of forward_padded, which pools the sums first.
-        if filled < SLOTS {
-            pooled.copy_from_slice(pooled_padding);
-        }
+        // bits of forward_padded, which pools the sums first. Packed: 0 is the least output.
+        let mut pooled = Pool::new(if filled < SLOTS {
+            pooled_padding
+        } else {
+            &PackedOutputs::LEAST
+        });
         let mut h1 = Live::new();
         for slot in &f.slots[..filled] {
             let q = self.quantize_slot(slot);
             let outputs = cache.outputs(q, |out| self.slot_outputs(&q, &mut h1, out));
-            for (p, &o) in pooled.iter_mut().zip(outputs) {
-                *p = (*p).max(o);
-            }
+            pooled.add(outputs);
         }
+        let mut x = [i8::MIN; DENSE1_IN];
+        pooled.unpack(&mut x[..SLOT_WIDTH]);
         self.forward_pooled(f, x)
     }
 
@@ -601,11 +601,11 @@ impl QuantizedNetwork {
     /// ([`Self::padding`]) requantised with the bias.
     pub fn pooled_padding(&self, padding: &Padding) -> PooledPadding {
         let z2 = self.activations[2].zero_point;
-        core::array::from_fn(|c| {
+        PackedOutputs::pack(&core::array::from_fn(|c| {
             let b = self.slot2.bias[c];
             self.slot2
                 .requantize(c, padding[c].saturating_add(b), z2, true)
-        })
+        }))
     }
 
     /// The sums of an empty slot for [`Self::forward_padded`] (computed as the forward
@@ -649,22 +649,24 @@ impl QuantizedNetwork {
         );
     }
 
-    /// slot2's int8 outputs (bias, requantisation, ReLU) of the quantised slot `x` into `out`
-    /// (`h1`: scratch).
+    /// slot2's int8 outputs (bias, requantisation, ReLU) of the quantised slot `x`, packed
+    /// into `out` (`h1`: scratch).
     #[inline(always)]
     fn slot_outputs(
         &self,
         x: &[i8; SLOT_FEATURES],
         h1: &mut Live<SLOT_WIDTH>,
-        out: &mut [i8; SLOT_WIDTH],
+        out: &mut PackedOutputs,
     ) {
         self.slot_hidden_quantized(x, h1);
         let z2 = self.activations[2].zero_point;
+        let mut outputs = [0i8; SLOT_WIDTH];
         self.slot2.for_each_accumulator(h1, |c, a| {
-            if let Some(o) = out.get_mut(c) {
+            if let Some(o) = outputs.get_mut(c) {
                 *o = self.slot2.requantize(c, a, z2, true);
             }
         });
+        *out = PackedOutputs::pack(&outputs);
     }
 
     /// One slot's slot2 sums without the bias max-pooled into `most` (`h1`: scratch).
@@ -825,7 +827,7 @@ mod slot_cache_tests {
                 let mut entries = [SlotSet::EMPTY; 1];
                 let mut memo = SlotCache::new(&mut entries);
                 let key = net.quantize_slot(&f.slots[0]);
-                memo.outputs(key, |out| out.fill(127));
+                memo.outputs(key, |out| out.0.fill(u8::MAX));
                 let planted = net.forward_cached(&f, Some((&sums, &pooled)), &mut memo);
                 let plain = net.forward_padded(&f, Some(&sums));
                 assert_ne!(planted, plain);
