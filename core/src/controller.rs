@@ -150,9 +150,10 @@ pub const SLOT_CACHE_SETS: usize = 1000;
 
 /// The sets [`CompactPaperController`] remembers: none. Its tree and filter take 505 640 of
 /// its 512 KiB, and the Cortex-M4F firmware's statics and stack leave 2.6 KB of the rest: room
-/// for some 70 vehicles, which would find too few slots to pay for themselves (a slot that is
-/// remembered is requantised on its own, while the plain pass pools the sums of all slots
-/// before requantising once).
+/// for 17 sets (68 vehicles), not tried — a memo keeps a few thousand vehicles per decision to
+/// pay, and one that finds few slots costs more than the plain pass (a computed slot is
+/// requantised on its own, while the plain pass pools the sums of all slots and requantises
+/// once). With no sets the evaluator takes the plain pass.
 pub const COMPACT_SLOT_CACHE_SETS: usize = 0;
 
 /// The paper's preset: a tree for n = 2000 iterations and the particle filter with M = 500

@@ -555,8 +555,9 @@ impl QuantizedNetwork {
     }
 
     /// The pass from the pooled slots in `x[..SLOT_WIDTH]` on: the ego features, the dense
-    /// layers and both heads.
-    #[inline(always)]
+    /// layers and both heads. Not inlined: both passes call it, and a copy in each cost the
+    /// Cortex-M4F firmware 27 KB of flash.
+    #[inline(never)]
     fn forward_pooled(&self, f: &Features, mut x: [i8; DENSE1_IN]) -> NetworkOutput {
         let a = &self.activations;
         for (q, &e) in x[SLOT_WIDTH..].iter_mut().zip(&f.ego) {

@@ -2,24 +2,21 @@
 //! requantisation) make of one vehicle slot depends on nothing but the slot's four int8 inputs,
 //! and within one decision the search evaluates the same quantised vehicle many times: a slot
 //! input is quantised in steps of ≈ 1.9 m and ≈ 0.11 m/s (the `authors` networks), coarser than
-//! what one step moves most vehicles relative to the ego, so the 2000 network calls of a
-//! decision see far fewer distinct vehicles than slots (measured on the validation seed 8000,
-//! one episode of MCTS/NN: 9.5 % of a decision's slots are distinct in the `authors` exit case,
-//! 24 % on `paper-text`; 25 % on the constructed full-sensor-range scene).
+//! what one step moves most vehicles relative to the ego, and sibling nodes share most of their
+//! vehicles, so the 2000 network calls of a decision see far fewer distinct vehicles than slots.
 //!
 //! [`QuantizedNetwork::forward_cached`](super::int8::QuantizedNetwork::forward_cached) looks a
 //! slot up here before computing it. The memo holds slot2's int8 outputs, not its 32-bit sums:
 //! the max-pool over slots commutes with the requantisation (it is non-decreasing), so pooling
 //! the outputs gives the same bits as requantising the pooled sums, and a vehicle takes 36
-//! bytes ([`PackedOutputs`], laid out for a max-pool in word or vector operations). A memo of a pure function changes no bit, whatever it holds; it is emptied at the
-//! start of every decision ([`SlotCache::new`]) so that no entry outlives the network it was
-//! made with.
+//! bytes ([`PackedOutputs`], laid out for a max-pool in word or vector operations). A memo of
+//! a pure function changes no bit, whatever it holds; it is emptied at the start of every
+//! decision ([`SlotCache::new`]) so that no entry outlives the network it was made with.
 //!
 //! Organisation: sets of [`WAYS`] vehicles; a key has one set (Fibonacci hashing, the high
 //! bits of the product by the number of sets, so any number of sets works, none included), and
-//! a miss replaces the set's oldest vehicle (round robin). Replayed on the key streams of the
-//! runs above, 4096 vehicles in sets of four find 53–89 % of the slots, against 44–79 % for the
-//! same number direct-mapped and 75–91 % for a memo that forgets nothing.
+//! a miss replaces the set's oldest vehicle (round robin), so that two vehicles that hash to
+//! the same place do not evict each other at every call.
 
 use super::layers::{SLOT_FEATURES, SLOT_WIDTH};
 
