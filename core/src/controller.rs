@@ -12,7 +12,10 @@
 //! Capacities are const generics: `N` tree nodes (one per iteration plus the root, so an
 //! `n`-iteration budget needs `N = n + 1`; more iterations than that still run, the tree just
 //! stops growing) and `M` particles per tracked vehicle. [`PaperController`] is the paper's
-//! preset (n = 2000, M = 500, N_max = 20). [`Controller::new`] is a `const fn` whose result is
+//! preset (n = 2000, M = 500, N_max = 20). The fourth parameter is the slot memo's storage
+//! ([`crate::network::slot_cache`]: [`SLOT_CACHE_SETS`] sets of four vehicles unless a type says
+//! otherwise, none in [`CompactPaperController`]); it changes no decision, only how many slots
+//! the int8 network computes. [`Controller::new`] is a `const fn` whose result is
 //! **all zero bytes**, so a `static` controller lands in `.bss`: it costs RAM and no flash.
 //! That is why the case, network and seed are not arguments of `new` but of
 //! [`Controller::configure`], called once at start-up; until then every call answers
