@@ -323,7 +323,9 @@ impl<
         let (params, case) = (model.params(), model.case());
         let mut ev =
             NetworkI8::new(network, params, case).with_slot_cache(self.slot_cache.as_mut());
-        Self::run(&mut self.planner, &model, start, &mut ev, budget, clock)
+        let mut decision = Self::run(&mut self.planner, &model, start, &mut ev, budget, clock)?;
+        (decision.work.slots_looked_up, decision.work.slots_computed) = ev.slot_counts();
+        Ok(decision)
     }
 
     /// Decides from `start` with a caller's evaluator instead of the configured one (the host's
@@ -450,6 +452,31 @@ mod tests {
         };
         assert_eq!(run(5), run(5));
         assert_eq!(c_root_bits(&run(5)), c_root_bits(&run(5)));
+    }
+
+    /// The slot memo changes no decision: a controller without one decides the same bits; the
+    /// one with a memo says how many slots it looked up and computed, and finds some.
+    #[test]
+    fn the_slot_memo_changes_no_decision_and_is_counted() {
+        type NoMemo = Controller<[Node<Scene>; 64], ParticleFilter<20>, Scene, [SlotSet; 0]>;
+        let (mut with, mut without) = (Small::new(), NoMemo::new());
+        with.configure(Setup::deployed(Case::Exit, 4)).unwrap();
+        without.configure(Setup::deployed(Case::Exit, 4)).unwrap();
+        for k in 0..3 {
+            with.observe(&obs(k)).unwrap();
+            without.observe(&obs(k)).unwrap();
+            let mut a = with.decide(Budget::iterations(60), &NoClock).unwrap();
+            let b = without.decide(Budget::iterations(60), &NoClock).unwrap();
+            assert_eq!((b.work.slots_looked_up, b.work.slots_computed), (0, 0));
+            let (looked_up, computed) = (a.work.slots_looked_up, a.work.slots_computed);
+            assert!(looked_up >= a.work.evaluations, "one car in every pass");
+            assert!(
+                0 < computed && computed < looked_up,
+                "{computed} of {looked_up}"
+            );
+            (a.work.slots_looked_up, a.work.slots_computed) = (0, 0);
+            assert_eq!(a, b);
+        }
     }
 
     fn c_root_bits(d: &[Option<Decision>; 3]) -> [u32; 3] {

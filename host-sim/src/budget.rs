@@ -156,6 +156,12 @@ pub struct BudgetReport {
     pub recorded_scenes: usize,
     /// Constructed worst-case drives timed.
     pub constructed_scenes: usize,
+    /// Vehicle slots the int8 network looked up in the controller's slot memo over every timed
+    /// decision, and of them those computed (0 and 0 with the f32 network): counts, the same
+    /// on every machine.
+    pub slots_looked_up: u64,
+    /// See `slots_looked_up`.
+    pub slots_computed: u64,
 }
 
 /// Options of a budget run.
@@ -219,6 +225,8 @@ fn time_case(
         debug_assert_eq!(r.len() as u32, d.iterations + 1);
         out.search.push(search_us);
         out.step.push(belief_us + search_us);
+        out.slots_looked_up += d.work.slots_looked_up as u64;
+        out.slots_computed += d.work.slots_computed as u64;
         step_max = step_max.max(belief_us + search_us);
     }
     match out.classes.iter_mut().find(|w| w.class == c.class) {
@@ -244,6 +252,8 @@ struct Samples {
     search: Vec<f64>,
     step: Vec<f64>,
     classes: Vec<ClassWorst>,
+    slots_looked_up: u64,
+    slots_computed: u64,
 }
 
 /// Runs the budget measurement (single-threaded: one core, as on the ECU).
@@ -318,6 +328,8 @@ pub fn run(opts: &BudgetOptions) -> Result<BudgetReport> {
         classes: s.classes,
         recorded_scenes,
         constructed_scenes,
+        slots_looked_up: s.slots_looked_up,
+        slots_computed: s.slots_computed,
     })
 }
 
@@ -368,6 +380,16 @@ impl BudgetReport {
             t += &format!(
                 "  worst step of {:<18} {:>10.1} µs (belief {:.1} µs) over {} decisions\n",
                 c.class, c.step_max_us, c.belief_max_us, c.decisions
+            );
+        }
+        if self.slots_looked_up > 0 {
+            let found = self.slots_looked_up - self.slots_computed.min(self.slots_looked_up);
+            t += &format!(
+                "  slot memo: {found} of {} vehicle slots found ({:.1} %), {} computed (counts: \
+                 the same on every machine)\n",
+                self.slots_looked_up,
+                100.0 * found as f64 / self.slots_looked_up as f64,
+                self.slots_computed
             );
         }
         t

@@ -828,3 +828,42 @@ fn a_reader_that_stops_early_ends_the_output_quietly() {
     assert!(out.status.success(), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `budget` reports the slot memo's counts, which are deterministic (unlike its times): the same
+/// on a second run, and the memo finds most slots on the default model's exit drive. The f32
+/// network has no memo and reports none.
+#[test]
+fn budget_counts_the_slot_memo_the_same_every_run() {
+    let memo_line = |net: &str| {
+        let out = zerodrive(&[
+            "budget",
+            "--case",
+            "exit",
+            "--scenes",
+            "2",
+            "--iterations",
+            "200",
+            "--net",
+            net,
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .find(|l| l.contains("slot memo:"))
+            .map(str::to_string)
+    };
+    let first = memo_line("i8").expect("the int8 network reports its slot memo");
+    assert_eq!(memo_line("i8").as_deref(), Some(first.as_str()));
+    let found: f64 = first
+        .split('(')
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|p| p.parse().ok())
+        .unwrap_or(-1.0);
+    assert!((50.0..100.0).contains(&found), "{first}");
+    assert_eq!(memo_line("f32"), None);
+}

@@ -39,8 +39,16 @@ fn drives(case: Case) -> Vec<TimingCase> {
     c
 }
 
+/// The same decision bit for bit. The slot memo's counts are left out: they say how the int8
+/// network got its outputs (a controller looks slots up in its memo, the old path computed
+/// every one), not what was decided.
 fn same(a: &Decision, b: &Decision, what: &str) {
-    assert_eq!(a, b, "{what}");
+    let unmemoised = |d: &Decision| {
+        let mut d = *d;
+        (d.work.slots_looked_up, d.work.slots_computed) = (0, 0);
+        d
+    };
+    assert_eq!(unmemoised(a), unmemoised(b), "{what}");
     assert_eq!(a.root_value.to_bits(), b.root_value.to_bits(), "{what}");
     assert_eq!(
         a.policy.map(f32::to_bits),

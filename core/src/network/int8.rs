@@ -727,6 +727,14 @@ impl<'a> NetworkI8<'a> {
     }
 }
 
+impl NetworkI8<'_> {
+    /// Slots looked up in the memo since it was given, and of them those computed (`(0, 0)`
+    /// without one).
+    pub fn slot_counts(&self) -> (u32, u32) {
+        self.cache.as_ref().map_or((0, 0), SlotCache::counts)
+    }
+}
+
 impl Evaluator<Scene> for NetworkI8<'_> {
     fn evaluate(&mut self, state: &Scene, _legal: ActionMask) -> Evaluation {
         let f = Features::of(state, self.params, self.case);

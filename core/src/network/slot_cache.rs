@@ -157,6 +157,8 @@ pub struct SlotCache<'a> {
     sets: &'a mut [SlotSet],
     /// Where a memo with no sets computes.
     scratch: PackedOutputs,
+    looked_up: u32,
+    computed: u32,
 }
 
 impl<'a> SlotCache<'a> {
@@ -168,7 +170,14 @@ impl<'a> SlotCache<'a> {
         Self {
             sets,
             scratch: PackedOutputs::LEAST,
+            looked_up: 0,
+            computed: 0,
         }
+    }
+
+    /// Slots looked up since the memo was made, and of them those computed (not found).
+    pub fn counts(&self) -> (u32, u32) {
+        (self.looked_up, self.computed)
     }
 
     /// How many slots it can hold.
@@ -184,8 +193,10 @@ impl<'a> SlotCache<'a> {
         key: [i8; SLOT_FEATURES],
         compute: impl FnOnce(&mut PackedOutputs),
     ) -> &PackedOutputs {
+        self.looked_up = self.looked_up.wrapping_add(1);
         let at = place(key, self.sets.len());
         let Some(set) = self.sets.get_mut(at) else {
+            self.computed = self.computed.wrapping_add(1);
             compute(&mut self.scratch);
             return &self.scratch;
         };
@@ -194,6 +205,7 @@ impl<'a> SlotCache<'a> {
         let way = match found {
             Some(w) => w,
             None => {
+                self.computed = self.computed.wrapping_add(1);
                 let w = set.next as usize % WAYS;
                 compute(&mut set.outputs[w]);
                 set.keys[w] = key;
@@ -261,6 +273,7 @@ mod tests {
         assert_eq!(memo.outputs(key, compute).0[0], 42);
         assert_eq!(memo.outputs(key, compute).0[0], 42);
         assert_eq!(calls.get(), 1);
+        assert_eq!(memo.counts(), (2, 1));
         let mut memo = SlotCache::new(&mut sets);
         memo.outputs(key, compute);
         assert_eq!(calls.get(), 2, "a new memo starts empty");

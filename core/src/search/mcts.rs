@@ -310,6 +310,12 @@ pub struct WorkCounts {
     pub evaluations: u32,
     /// Deepest path of an iteration.
     pub max_depth: u32,
+    /// Vehicle slots the int8 network looked up in the controller's slot memo
+    /// ([`crate::network::slot_cache`]); 0 where there was none (another evaluator, a
+    /// controller without one).
+    pub slots_looked_up: u32,
+    /// Of those, the slots it did not find and computed.
+    pub slots_computed: u32,
 }
 
 impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree<St, S> {
