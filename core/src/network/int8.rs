@@ -544,6 +544,7 @@ impl QuantizedNetwork {
             &PackedOutputs::LEAST
         });
         let mut h1 = Live::new();
+        cache.count_lookups(filled);
         for slot in &f.slots[..filled] {
             let q = self.quantize_slot(slot);
             let outputs = cache.outputs(q, |out| self.slot_outputs(&q, &mut h1, out));

@@ -175,9 +175,17 @@ impl<'a> SlotCache<'a> {
         }
     }
 
-    /// Slots looked up since the memo was made, and of them those computed (not found).
+    /// Slots looked up since the memo was made ([`Self::count_lookups`]), and of them those
+    /// computed (not found).
     pub fn counts(&self) -> (u32, u32) {
         (self.looked_up, self.computed)
+    }
+
+    /// Counts `n` lookups: once per pass for all its slots, not once per slot, so that the
+    /// count costs the deployed pass one addition.
+    #[inline]
+    pub fn count_lookups(&mut self, n: usize) {
+        self.looked_up = self.looked_up.wrapping_add(n as u32);
     }
 
     /// How many slots it can hold.
@@ -186,14 +194,14 @@ impl<'a> SlotCache<'a> {
     }
 
     /// slot2's outputs for the quantised slot `key`: the remembered ones, or those `compute`
-    /// writes (then remembered in place of the oldest of the key's set, if the memo has any).
+    /// writes (then remembered in place of the oldest of the key's set, if the memo has any,
+    /// and counted as computed; the caller counts the lookups, [`Self::count_lookups`]).
     #[inline]
     pub fn outputs(
         &mut self,
         key: [i8; SLOT_FEATURES],
         compute: impl FnOnce(&mut PackedOutputs),
     ) -> &PackedOutputs {
-        self.looked_up = self.looked_up.wrapping_add(1);
         let at = place(key, self.sets.len());
         let Some(set) = self.sets.get_mut(at) else {
             self.computed = self.computed.wrapping_add(1);
@@ -273,6 +281,7 @@ mod tests {
         assert_eq!(memo.outputs(key, compute).0[0], 42);
         assert_eq!(memo.outputs(key, compute).0[0], 42);
         assert_eq!(calls.get(), 1);
+        memo.count_lookups(2);
         assert_eq!(memo.counts(), (2, 1));
         let mut memo = SlotCache::new(&mut sets);
         memo.outputs(key, compute);
