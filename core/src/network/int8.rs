@@ -499,11 +499,8 @@ impl QuantizedNetwork {
             }
             // The pool is over the bare sums; the bias, the same for every slot, comes after
             // it (max(s + b) = max(s) + b: one addition per channel, not one per slot).
-            let z2 = a[2].zero_point;
-            for (c, (q, &b)) in pooled.iter_mut().zip(&self.slot2.bias).enumerate() {
-                *q = self
-                    .slot2
-                    .requantize(c, most[c].saturating_add(b), z2, true);
+            for (c, q) in pooled.iter_mut().enumerate() {
+                *q = self.slot2_output(c, most[c]);
             }
         } else {
             let mut h1 = Live::new();
@@ -523,12 +520,13 @@ impl QuantizedNetwork {
 
     /// [`Self::forward_padded`] with each filled slot looked up in `cache` first (and
     /// remembered there): the same output bit for bit, a remembered slot costing a lookup and
-    /// 32 maxima instead of both slot layers. `padding` is [`Self::pooled_padding`] (`None`,
-    /// or a network that does not pool accumulators: the plain pass).
+    /// 32 maxima instead of both slot layers. `padding` is [`Self::padding`] with its
+    /// [`Self::pooled_padding`] (`None`, or a network that does not pool accumulators: the plain
+    /// pass).
     pub fn forward_cached(
         &self,
         f: &Features,
-        padding: Option<(&Padding, &PooledPadding)>,
+        padding: Option<&(Padding, PooledPadding)>,
         cache: &mut SlotCache<'_>,
     ) -> NetworkOutput {
         let Some((_, pooled_padding)) = padding.filter(|_| self.pools_accumulators()) else {
@@ -602,12 +600,16 @@ impl QuantizedNetwork {
     /// The padding's slot2 outputs, as [`Self::forward_cached`] pools them: its sums
     /// ([`Self::padding`]) requantised with the bias.
     pub fn pooled_padding(&self, padding: &Padding) -> PooledPadding {
+        PackedOutputs::pack(&core::array::from_fn(|c| self.slot2_output(c, padding[c])))
+    }
+
+    /// slot2's int8 output of channel `c` for its bare sum `sum` (without the bias): the bias,
+    /// the requantisation and the ReLU — what both passes make of a slot's, or the pool's, sum.
+    #[inline(always)]
+    fn slot2_output(&self, c: usize, sum: i32) -> i8 {
+        let b = self.slot2.bias.get(c).copied().unwrap_or(0);
         let z2 = self.activations[2].zero_point;
-        PackedOutputs::pack(&core::array::from_fn(|c| {
-            let b = self.slot2.bias[c];
-            self.slot2
-                .requantize(c, padding[c].saturating_add(b), z2, true)
-        }))
+        self.slot2.requantize(c, sum.saturating_add(b), z2, true)
     }
 
     /// The sums of an empty slot for [`Self::forward_padded`] (computed as the forward
@@ -661,6 +663,8 @@ impl QuantizedNetwork {
         out: &mut PackedOutputs,
     ) {
         self.slot_hidden_quantized(x, h1);
+        // The sums with their biases from the blocks (cheaper than slot2_output's addition per
+        // channel: x86-64 adds them as a vector), requantised as slot2_output does.
         let z2 = self.activations[2].zero_point;
         let mut outputs = [0i8; SLOT_WIDTH];
         self.slot2.for_each_accumulator(h1, |c, a| {
@@ -741,10 +745,7 @@ impl Evaluator<Scene> for NetworkI8<'_> {
         let f = Features::of(state, self.params, self.case);
         let padding = self.padding.as_ref();
         let out = match &mut self.cache {
-            Some(cache) => {
-                let padding = padding.map(|(sums, pooled)| (sums, pooled));
-                self.network.forward_cached(&f, padding, cache)
-            }
+            Some(cache) => self.network.forward_cached(&f, padding, cache),
             None => self
                 .network
                 .forward_padded(&f, padding.map(|(sums, _)| sums)),
@@ -815,7 +816,7 @@ mod slot_cache_tests {
             for case in [Case::Exit, Case::Continuous] {
                 let net = baked::i8_network(preset, case);
                 let sums = net.padding().expect("a quantised network pools its sums");
-                let pooled = net.pooled_padding(&sums);
+                let both = (sums, net.pooled_padding(&sums));
                 for sets in [1usize, 2, 64] {
                     let mut entries = [SlotSet::EMPTY; 64];
                     let mut memo = SlotCache::new(&mut entries[..sets]);
@@ -823,7 +824,7 @@ mod slot_cache_tests {
                     for pass in 0..60 {
                         let f = features(&mut seed, pass % (SLOTS + 1));
                         let plain = net.forward_padded(&f, Some(&sums));
-                        let cached = net.forward_cached(&f, Some((&sums, &pooled)), &mut memo);
+                        let cached = net.forward_cached(&f, Some(&both), &mut memo);
                         assert_eq!(
                             plain.logits.map(f32::to_bits),
                             cached.logits.map(f32::to_bits)
@@ -838,7 +839,7 @@ mod slot_cache_tests {
                 let mut memo = SlotCache::new(&mut entries);
                 let key = net.quantize_slot(&f.slots[0]);
                 memo.outputs(key, |out| out.0.fill(u8::MAX));
-                let planted = net.forward_cached(&f, Some((&sums, &pooled)), &mut memo);
+                let planted = net.forward_cached(&f, Some(&both), &mut memo);
                 let plain = net.forward_padded(&f, Some(&sums));
                 assert_ne!(planted, plain);
             }
