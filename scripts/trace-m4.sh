@@ -29,9 +29,9 @@ densest='probe_scene(&counter, "densest scene", last);'
 typical='probe_scene(&counter, "typical replayed frame", &f.obs);'
 forward="QuantizedNetwork14forward_padded17h"
 g_step="GenerativeModel9step_rest17h"
-# The search's network call: the memo's pass, or the int8 evaluator where LLVM inlined the pass
-# into it (which of the two stays a function varies between builds).
-evaluate="QuantizedNetwork14forward_cached17h\|NetworkI8.u20.as.u20.zerodrive_core..search..Evaluator"
+# The search's network call: the pass's shared tail, which is never inlined (forward_pooled,
+# once per pass; where LLVM inlines the memo's pass and the evaluator varies between builds).
+evaluate="QuantizedNetwork14forward_pooled17h"
 # By default one call is traced, to its return; `skip` calls are passed over first, and with
 # `to_next` the trace runs to the symbol's next call instead (one iteration per network call).
 skip=0; to_next=False

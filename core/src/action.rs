@@ -9,6 +9,7 @@
 
 use core::fmt;
 
+use crate::max_safe::max_safe_acceleration_holds;
 use crate::mobil::idm_towards;
 use crate::params::Params;
 use crate::scene::{AccState, Drivers, MAX_HALF_LANE, Neighbour, Scene};
@@ -257,9 +258,9 @@ fn authors_can_stop_behind(
     lead: Option<Neighbour>,
     above: f32,
 ) -> bool {
+    let (b_max, dt) = (params.b_max, params.dt);
     lead.is_none_or(|l| {
-        crate::model::max_safe_acceleration(l.gap, scene.ego.v, l.v, params.b_max, params.dt)
-            > above
+        max_safe_acceleration_holds(l.gap, scene.ego.v, l.v, b_max, dt, above, |m| m > above)
     })
 }
 
@@ -304,9 +305,11 @@ fn authors_is_safe(
             return true;
         }
         let gap = ego.x - car.x - 0.5 * (scene.length(0, params) + scene.length(i, params));
+        let (b_max, dt) = (params.b_max, params.dt);
         gap > margin
-            && crate::model::max_safe_acceleration(gap, car.v, ego.v, params.b_max, params.dt)
-                >= rear_at_least
+            && max_safe_acceleration_holds(gap, car.v, ego.v, b_max, dt, rear_at_least, |m| {
+                m >= rear_at_least
+            })
     })
 }
 

@@ -66,6 +66,7 @@ pub mod controller;
 pub mod copula;
 pub mod error;
 pub mod idm;
+pub mod max_safe;
 mod minmax;
 pub mod mobil;
 pub mod model;

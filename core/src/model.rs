@@ -34,6 +34,7 @@
 
 use crate::action::{self, Action, ActionMask};
 use crate::error::Error;
+use crate::max_safe::max_safe_acceleration_below;
 use crate::minmax::{max, min};
 use crate::mobil::{self, idm_towards};
 #[cfg(feature = "authors-update")]
@@ -94,26 +95,9 @@ pub fn integrate(v: f32, a: f32, dt: f32) -> (f32, f32) {
     }
 }
 
-/// The authors' "max safe" acceleration (`no_crash_model.jl`, `max_safe_acc`): the largest
-/// acceleration this step after which a vehicle at speed `v`, `gap` metres behind a leader at
-/// `v_lead`, can still stop behind it if the leader brakes at `b_max` from now on. A negative
-/// discriminant (no acceleration is safe) gives `−b_max`.
-pub fn max_safe_acceleration(gap: f32, v: f32, v_lead: f32, b_max: f32, dt: f32) -> f32 {
-    let discriminant = max_safe_discriminant(gap, v, v_lead, b_max, dt);
-    if discriminant < 0.0 {
-        return -b_max;
-    }
-    -(b_max * dt + 2.0 * v - libm::sqrtf(discriminant)) / (2.0 * dt)
-}
-
-/// The discriminant of [`max_safe_acceleration`]'s quadratic; negative where no acceleration is
-/// safe (the authors' `nullable_max_safe_acc` is then empty).
-// Inlined: a `max_safe_acceleration` built on an `Option` compiled worse in the search's hot path
-// (callgrind: +2.3 M of 122.8 M for the 2000 iterations).
-#[inline(always)]
-fn max_safe_discriminant(gap: f32, v: f32, v_lead: f32, b_max: f32, dt: f32) -> f32 {
-    8.0 * gap * b_max + b_max * b_max * dt * dt - 4.0 * b_max * dt * v + 4.0 * v_lead * v_lead
-}
+pub use crate::max_safe::max_safe_acceleration;
+#[cfg(feature = "authors-update")]
+use crate::max_safe::max_safe_discriminant;
 
 /// The authors' acceleration of a surrounding vehicle (`behavior.jl`, `accel_dist` and
 /// `gen_accel`): the IDM acceleration `idm` capped at the max safe acceleration `max_safe`, plus a
@@ -382,14 +366,21 @@ impl GenerativeModel {
         if p.authors() {
             // Eq. (10) as the authors' code has it: capped at the max safe acceleration,
             // triangular noise for surrounding vehicles (MODEL.md §8).
+            // A cap at or above the noise's upper end `a + a_max/2` (the ego's: above `a`) is
+            // the same as none, which the cap's question without its square root can tell.
             let v = scene.vehicle(i).v;
-            let max_safe = leader.map_or(f32::INFINITY, |l| {
-                max_safe_acceleration(l.gap, v, l.v, p.b_max, p.dt)
-            });
             if i > 0 {
                 let a_max = drivers.driver(scene, i, p).a;
+                let half = 0.5 * a_max;
+                let max_safe = leader.map_or(f32::INFINITY, |l| {
+                    let above_noise = |m: f32| m - a >= half;
+                    max_safe_acceleration_below(l.gap, v, l.v, p.b_max, p.dt, a + half, above_noise)
+                });
                 triangular_noise_acceleration(a, max_safe, a_max, p.b_max, rng.uniform())
             } else {
+                let max_safe = leader.map_or(f32::INFINITY, |l| {
+                    max_safe_acceleration_below(l.gap, v, l.v, p.b_max, p.dt, a, |m| m >= a)
+                });
                 max(min(a, max_safe), -p.b_max)
             }
         } else if i > 0 {
