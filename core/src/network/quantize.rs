@@ -64,13 +64,14 @@ pub fn quantize_activation(x: f32, q: ActivationQuant) -> i8 {
 /// is exact for a float of that size, so the comparisons with ±½ decide exactly.
 #[inline]
 fn round_small(r: f32) -> Option<i32> {
-    // NaN fails the comparison too.
-    if r.is_nan() || libm::fabsf(r) > 1024.0 {
-        return None;
-    }
-    let t = r as i32;
-    let fraction = r - t as f32;
-    Some(t + (fraction >= 0.5) as i32 - (fraction <= -0.5) as i32)
+    // One comparison for both: NaN fails it too (a test for NaN and one for the size cost three
+    // instructions more per input on the Cortex-M4F).
+    let small = libm::fabsf(r) <= 1024.0;
+    small.then(|| {
+        let t = r as i32;
+        let fraction = r - t as f32;
+        t + (fraction >= 0.5) as i32 - (fraction <= -0.5) as i32
+    })
 }
 
 /// `(q − z)·s`.
