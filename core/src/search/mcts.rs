@@ -14,6 +14,7 @@
 
 use crate::action::{Action, ActionMask};
 use crate::error::Error;
+use crate::max_safe::ROOT_IS_SOFTWARE;
 use crate::rng::Rng;
 
 use super::tree::{NodeState, Tree};
@@ -183,9 +184,42 @@ pub fn puct_score(q: f32, q_max: f32, c_puct: f32, prior: f32, sqrt_visits: f32,
 }
 
 /// `√(Σ_b N(s,b) + 1)` of Eq. (4), from `total = Σ_b N(s,b)`.
+///
+/// Where the square root is software (the Cortex-M4F: [`ROOT_IS_SOFTWARE`]), a visit count
+/// below [`SQRT_VISITS`]'s length — every node's, at the paper's n = 2000 — takes its root
+/// from that table: the same correctly rounded values, in one load instead of ≈ 50
+/// instructions per node on the path.
 #[inline]
-pub fn puct_sqrt_visits(total: f32) -> f32 {
-    libm::sqrtf(total + 1.0)
+pub fn puct_sqrt_visits(total: u32) -> f32 {
+    if ROOT_IS_SOFTWARE && let Some(&root) = SQRT_VISITS.get(total as usize) {
+        return root;
+    }
+    libm::sqrtf(total as f32 + 1.0)
+}
+
+/// `SQRT_VISITS[t] = √(t + 1)` rounded to the nearest `f32`, for the visit counts of
+/// [`puct_sqrt_visits`] (8 KiB; `the_table_of_roots_is_sqrtf` compares every entry with
+/// `libm::sqrtf`).
+pub static SQRT_VISITS: [f32; 2048] = sqrt_table();
+
+/// [`SQRT_VISITS`], at compile time: Newton's iteration in `f64` (no `sqrt` is `const`), then
+/// rounded to `f32` — within an `f64` ulp of the root, so the rounding is the correct one unless
+/// the root is that close to halfway between two `f32`s, which the test rules out entry by entry.
+const fn sqrt_table() -> [f32; 2048] {
+    let mut table = [0.0f32; 2048];
+    let mut t = 0;
+    while t < table.len() {
+        let x = (t + 1) as f64;
+        let mut y = x;
+        let mut step = 0;
+        while step < 64 {
+            y = 0.5 * (y + x / y);
+            step += 1;
+        }
+        table[t] = y as f32;
+        t += 1;
+    }
+    table
 }
 
 /// UCT of standard MCTS, Eq. (2): `Q(s,a) + c_uct·√(ln N(s)/N(s,a))` on the raw `Q`, with
@@ -412,11 +446,11 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
     /// tie, so the stream advances the same way whatever the order of the actions.
     fn select(&self, i: u16, config: &SearchConfig, q_max: f32, rng: &mut Rng) -> Option<Action> {
         let node = self.get(i as usize)?;
-        let total = node.total_visits() as f32;
+        let total = node.total_visits();
         // What Eqs. (2) and (4) share over a node's actions, once per node.
         let per_node = match config.selection {
             Selection::Puct { .. } => puct_sqrt_visits(total),
-            Selection::Uct { .. } => libm::logf(total),
+            Selection::Uct { .. } => libm::logf(total as f32),
         };
         let mut best: Option<(Action, f32)> = None;
         let mut tied = ActionMask::EMPTY;
@@ -596,6 +630,14 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_table_of_roots_is_sqrtf() {
+        for (t, &root) in SQRT_VISITS.iter().enumerate() {
+            let exact = libm::sqrtf(t as f32 + 1.0);
+            assert_eq!(root.to_bits(), exact.to_bits(), "sqrt({})", t + 1);
+        }
+    }
 
     /// Eq. (2) as `MCTS.jl` scores it: on a node's first visit (`ln 0 = −∞`) every untried
     /// action scores its initial Q, 0; on the second (`ln 1 = 0`) the tried action scores its Q
