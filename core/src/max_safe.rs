@@ -53,8 +53,8 @@ fn from_root(k: f32, s: f32, dt: f32) -> f32 {
 /// `target` only places the bracket; a poor one costs the square root, never a wrong answer.
 ///
 /// Without the square root wherever the discriminant is not too near the square of the root
-/// where the acceleration reaches `target` ([`answer_without_root`]); with it otherwise, or on
-/// a target where the root is cheap ([`ROOT_IS_SOFTWARE`]).
+/// where the acceleration reaches `target` (the bracket of the module's doc, within ≈ 0.02 %);
+/// with it otherwise, or on a target where the root is cheap ([`ROOT_IS_SOFTWARE`]).
 #[inline(always)]
 pub fn max_safe_acceleration_holds(
     gap: f32,
