@@ -227,22 +227,77 @@ pub fn legal_actions(scene: &Scene, drivers: &Drivers, params: &Params) -> Actio
         mask.insert(Action::AccUp);
     }
     let lane = ego.half_lane / 2;
-    // The authors' test asks both sides about the same vehicle ahead in the ego's own lane:
-    // found once.
-    let own_leader = params
-        .authors()
-        .then(|| scene.leader_in_lane(0, lane, None, params));
-    let safe = |target: u8| match own_leader {
-        Some(own) => authors_pruning_is_safe(scene, params, own, target),
-        None => lane_change_is_safe(scene, drivers, params, target),
+    let targets = [
+        lane.checked_sub(1),
+        (ego.half_lane < MAX_HALF_LANE).then_some(lane + 1),
+    ];
+    let safe = if params.authors() {
+        authors_pruning_both_sides(scene, params, lane, targets)
+    } else {
+        targets.map(|t| t.is_some_and(|t| lane_change_is_safe(scene, drivers, params, t)))
     };
-    if lane > 0 && safe(lane - 1) {
-        mask.insert(Action::Right);
-    }
-    if ego.half_lane < MAX_HALF_LANE && safe(lane + 1) {
-        mask.insert(Action::Left);
+    for (ok, action) in safe.into_iter().zip([Action::Right, Action::Left]) {
+        if ok {
+            mask.insert(action);
+        }
     }
     mask
+}
+
+/// [`authors_lane_change_is_safe`] of an ego centred in `lane` towards both `targets` (right,
+/// left; `None`: no lane there, not safe) at once: the vehicles ahead in the three lanes found
+/// in one pass ([`Scene::ego_leaders_in`]), and every vehicle behind tested once for both sides
+/// — its test ([`authors_rear_car_can_stop`]) does not depend on the side — rather than one
+/// pass per lane and per side. The same answers as [`authors_is_safe`] side by side
+/// (`both_sides_at_once_is_the_pruning_side_by_side` on random scenes).
+fn authors_pruning_both_sides(
+    scene: &Scene,
+    params: &Params,
+    lane: u8,
+    targets: [Option<u8>; 2],
+) -> [bool; 2] {
+    let hard = -params.b_max + 1.0;
+    let margin = params.min_lane_change_gap;
+    let [own, right, left] = scene.ego_leaders_in([Some(lane), targets[0], targets[1]], params);
+    // Ahead, as authors_is_safe for a centred ego: its `front` is the nearer of the two leaders.
+    let mut ok = [(targets[0], right), (targets[1], left)].map(|(target, in_target)| {
+        let ahead = crate::scene::nearer(own, in_target);
+        target.is_some()
+            && authors_can_stop_behind(scene, params, ahead, hard)
+            && !ahead.is_some_and(|l| l.gap <= margin)
+    });
+    let ego_x = scene.ego.x;
+    for i in 1..scene.len() {
+        if ok == [false, false] {
+            break;
+        }
+        let car = scene.vehicle(i);
+        if car.x >= ego_x {
+            continue;
+        }
+        let in_own = car.occupies(lane);
+        let concerns =
+            [0, 1].map(|s| ok[s] && (in_own || targets[s].is_some_and(|t| car.occupies(t))));
+        if concerns != [false, false] && !authors_rear_car_can_stop(scene, params, i, hard) {
+            for (o, c) in ok.iter_mut().zip(concerns) {
+                *o &= !c;
+            }
+        }
+    }
+    ok
+}
+
+/// The authors' test of a vehicle `i` behind the ego in its own or the target lane
+/// ([`authors_is_safe`]): more than `min_lane_change_gap` away, with a max safe acceleration
+/// behind the ego of at least `rear_at_least`.
+fn authors_rear_car_can_stop(scene: &Scene, params: &Params, i: usize, rear_at_least: f32) -> bool {
+    let (car, ego) = (scene.vehicle(i), scene.ego);
+    let (b_max, dt) = (params.b_max, params.dt);
+    let gap = ego.x - car.x - 0.5 * (scene.length(0, params) + scene.length(i, params));
+    gap > params.min_lane_change_gap
+        && max_safe_acceleration_holds(gap, car.v, ego.v, b_max, dt, rear_at_least, |m| {
+            m >= rear_at_least
+        })
 }
 
 fn lane_action_towards(dir: i8) -> Action {
@@ -304,12 +359,7 @@ fn authors_is_safe(
         if car.x >= ego.x || !(car.occupies(own) || car.occupies(target)) {
             return true;
         }
-        let gap = ego.x - car.x - 0.5 * (scene.length(0, params) + scene.length(i, params));
-        let (b_max, dt) = (params.b_max, params.dt);
-        gap > margin
-            && max_safe_acceleration_holds(gap, car.v, ego.v, b_max, dt, rear_at_least, |m| {
-                m >= rear_at_least
-            })
+        authors_rear_car_can_stop(scene, params, i, rear_at_least)
     })
 }
 
@@ -355,6 +405,53 @@ mod tests {
     use super::*;
     use crate::params::DriverParams;
     use crate::scene::VehicleState;
+
+    /// The one-pass pruning of both sides against the per-side test, on random authors scenes
+    /// (cars 6 m apart on a short stretch, in every lane and between lanes): the same answers,
+    /// with both answers common.
+    #[test]
+    fn both_sides_at_once_is_the_pruning_side_by_side() {
+        use crate::rng::Rng;
+        use crate::scene::N_MAX;
+        let p = Params::preset(crate::Preset::Authors, crate::Case::Continuous);
+        let mut rng = Rng::from_seed(21);
+        let mut answers = [0usize; 2];
+        for _ in 0..4000 {
+            let n = rng.below(N_MAX as u32 + 1) as usize;
+            let car = |rng: &mut Rng, half_lane: u8| VehicleState {
+                x: (rng.below(30) as f32 - 15.0) * 6.0,
+                v: 10.0 + rng.below(9) as f32 * 2.5,
+                half_lane,
+                lane_change: 0,
+            };
+            let ego_lane = 2 * rng.below(4) as u8;
+            let ego = car(&mut rng, ego_lane);
+            let others: heapless::Vec<VehicleState, N_MAX> = (0..n)
+                .map(|_| {
+                    let h = rng.below(7) as u8;
+                    car(&mut rng, h)
+                })
+                .collect();
+            let (s, _) = scene(ego, &others);
+            let lane = ego.half_lane / 2;
+            let targets = [
+                lane.checked_sub(1),
+                (ego.half_lane < MAX_HALF_LANE).then_some(lane + 1),
+            ];
+            let own = s.leader_in_lane(0, lane, None, &p);
+            let side_by_side =
+                targets.map(|t| t.is_some_and(|t| authors_pruning_is_safe(&s, &p, own, t)));
+            assert_eq!(
+                authors_pruning_both_sides(&s, &p, lane, targets),
+                side_by_side,
+                "{s:?}"
+            );
+            for ok in side_by_side {
+                answers[ok as usize] += 1;
+            }
+        }
+        assert!(answers[0] > 1000 && answers[1] > 1000, "{answers:?}");
+    }
 
     fn scene(ego: VehicleState, others: &[VehicleState]) -> (Scene, Drivers) {
         let s = Scene::new(ego, AccState::NORMAL, others).unwrap();

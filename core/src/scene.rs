@@ -382,6 +382,34 @@ pub trait LaneQueries {
     }
 }
 
+impl Scene {
+    /// The nearest vehicle ahead of the ego in each of `lanes` (`None` for a lane that is
+    /// `None`): what [`LaneQueries::leader_in_lane`] finds for the ego in each, in one pass over
+    /// the vehicles rather than one per lane (the same tests, in the same order, so the same
+    /// neighbours).
+    pub(crate) fn ego_leaders_in<const K: usize>(
+        &self,
+        lanes: [Option<u8>; K],
+        params: &Params,
+    ) -> [Option<Neighbour>; K] {
+        let x0 = self.ego.x;
+        let mut best: [Option<(usize, f32)>; K] = [None; K];
+        for (k, v) in self.others.iter().enumerate() {
+            let j = k + 1;
+            if !after(v.x, j, x0, 0) {
+                continue;
+            }
+            for (b, lane) in best.iter_mut().zip(lanes) {
+                let nearer = b.is_none_or(|(i, xi)| after(xi, i, v.x, j));
+                if nearer && lane.is_some_and(|l| v.occupies(l)) {
+                    *b = Some((j, v.x));
+                }
+            }
+        }
+        best.map(|b| b.map(|(j, _)| self.neighbour(0, j, true, params)))
+    }
+}
+
 impl LaneQueries for Scene {
     fn scene(&self) -> &Scene {
         self
