@@ -148,7 +148,7 @@ impl AccState {
 }
 
 /// The full physical state `s^p` plus the ego driver state and the terminal flag.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Scene {
     /// The ego truck.
     pub ego: VehicleState,
@@ -379,6 +379,29 @@ pub trait LaneQueries {
             None
         };
         nearer(a, b)
+    }
+}
+
+impl Clone for Scene {
+    fn clone(&self) -> Self {
+        Self {
+            ego: self.ego,
+            acc: self.acc,
+            others: self.others.clone(),
+            terminal: self.terminal,
+        }
+    }
+
+    /// In place, copying only the vehicles there are: the search stores a scene in a new tree
+    /// node every iteration (`NodeState::store`), and the derived `clone_from` built a copy
+    /// first and then moved all of it, the unused capacity included.
+    fn clone_from(&mut self, source: &Self) {
+        self.ego = source.ego;
+        self.acc = source.acc;
+        self.terminal = source.terminal;
+        self.others.clear();
+        // The same capacity: it always fits.
+        let _ = self.others.extend_from_slice(&source.others);
     }
 }
 
@@ -704,6 +727,24 @@ impl Drivers {
 
 #[cfg(test)]
 mod tests {
+    /// `clone_from` in place gives the scene `clone` gives, into a longer or a shorter one.
+    #[test]
+    fn clone_from_is_clone() {
+        let car = |x: f32| VehicleState::in_lane(x, 20.0, 1);
+        let long = Scene::new(
+            car(0.0),
+            AccState::NORMAL,
+            &[car(30.0), car(-40.0), car(80.0)],
+        )
+        .unwrap();
+        let mut short = Scene::new(car(5.0), AccState::NORMAL, &[car(50.0)]).unwrap();
+        short.terminal = true;
+        let (mut a, mut b) = (short.clone(), long.clone());
+        a.clone_from(&long);
+        b.clone_from(&short);
+        assert_eq!((a, b), (long, short));
+    }
+
     /// The walk over a precomputed order finds exactly the neighbour the scan finds, for every
     /// vehicle, lane, skip and direction — ties in `x` included.
     #[test]

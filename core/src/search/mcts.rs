@@ -535,7 +535,8 @@ impl<St: NodeState, S: AsRef<[super::Node<St>]> + AsMut<[super::Node<St>]>> Tree
             path[len] = (current, a);
             len += 1;
             if widen && !self.is_full() {
-                let mut state = node.state.load();
+                let mut state = St::State::EMPTY;
+                node.state.load_into(&mut state);
                 let (r, term) = problem.step(&mut state, a, rng);
                 work.tree_steps += 1;
                 let Some(child) = self.push(&state, r, term) else {

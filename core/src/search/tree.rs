@@ -37,6 +37,11 @@ pub trait NodeState: Clone {
     fn store(state: &Self::State, slot: &mut Self);
     /// The state this slot holds.
     fn load(&self) -> Self::State;
+    /// [`Self::load`] into `state`, which it overwrites: for an exact node a copy in place of the
+    /// vehicles there are, rather than a new state moved whole into the caller's.
+    fn load_into(&self, state: &mut Self::State) {
+        *state = self.load();
+    }
 
     /// How the node keeps each prior `P(s, a)`: `f32` for the exact nodes, possibly smaller.
     type Prior: Copy + core::fmt::Debug + PartialEq;
@@ -64,6 +69,9 @@ impl<T: SearchState> NodeState for T {
     }
     fn load(&self) -> T {
         self.clone()
+    }
+    fn load_into(&self, state: &mut T) {
+        state.clone_from(self);
     }
 }
 
