@@ -336,6 +336,11 @@ pub fn both_sides_in<Q: LaneQueries + ?Sized>(
 
 impl Surroundings {
     /// MOBIL's verdict for the change if `r` were driven by `driver`.
+    // Hinted on the host only. x86-64 builds in four codegen units, and whether the model's step
+    // got this inlined moved with unrelated code (callgrind ±1 M of the search's 110 M); on the
+    // Cortex-M4F (one unit) the hint had the particle filter inline it too, and its update cost
+    // 0.5 M more.
+    #[cfg_attr(not(target_arch = "arm"), inline)]
     pub fn evaluate(&self, driver: &idm::Driver) -> LaneChangeEvaluation {
         let a_e = driver.acceleration(self.v, self.leader_own);
         let a_e_new = driver.acceleration(self.v, self.leader_target);
@@ -388,6 +393,10 @@ pub fn decide(scene: &Scene, drivers: &Drivers, params: &Params, r: usize) -> Op
 /// the safety criterion is never chosen, so its followers' gain — two or three IDM calls and a
 /// lane query — is not computed, nor the own-lane part when neither side is safe. Every value
 /// that is computed is the same expression as there, so the decision is the same bit for bit.
+// Always inlined: the model's step calls it once per car, and whether LLVM inlined it on its own
+// moved with unrelated code (x86-64, four codegen units: a change to the pruning made it a call,
+// callgrind +1.5 M of the search's 110.1 M).
+#[inline(always)]
 pub fn decide_in<Q: LaneQueries + ?Sized>(
     lanes: &Q,
     drivers: &Drivers,

@@ -638,7 +638,13 @@ impl QuantizedNetwork {
     /// A slot's features as slot1's int8 inputs.
     #[inline(always)]
     fn quantize_slot(&self, slot: &[f32; SLOT_FEATURES]) -> [i8; SLOT_FEATURES] {
-        slot.map(|v| quantize_activation(v, self.activations[0]))
+        // A plain loop, not `array::map`: that is a library function LLVM may keep out of line
+        // (it did on both targets, a call and its array moves per slot).
+        let mut q = [0i8; SLOT_FEATURES];
+        for (q, &v) in q.iter_mut().zip(slot) {
+            *q = quantize_activation(v, self.activations[0]);
+        }
+        q
     }
 
     /// [`Self::slot_hidden`] of the quantised slot `x`.
