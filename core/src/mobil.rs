@@ -393,10 +393,11 @@ pub fn decide(scene: &Scene, drivers: &Drivers, params: &Params, r: usize) -> Op
 /// the safety criterion is never chosen, so its followers' gain — two or three IDM calls and a
 /// lane query — is not computed, nor the own-lane part when neither side is safe. Every value
 /// that is computed is the same expression as there, so the decision is the same bit for bit.
-// Always inlined: the model's step calls it once per car, and whether LLVM inlined it on its own
-// moved with unrelated code (x86-64, four codegen units: a change to the pruning made it a call,
-// callgrind +1.5 M of the search's 110.1 M).
-#[inline(always)]
+// Always inlined on the host: the model's step calls it once per car, and whether LLVM inlined
+// it on its own moved with unrelated code (x86-64, four codegen units: a change to the pruning
+// made it a call, callgrind +1.5 M of the search's 110.1 M). Not on the Cortex-M4F, where
+// forcing it cost the `paper-text` G step 315 instructions.
+#[cfg_attr(not(target_arch = "arm"), inline(always))]
 pub fn decide_in<Q: LaneQueries + ?Sized>(
     lanes: &Q,
     drivers: &Drivers,
