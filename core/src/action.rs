@@ -327,7 +327,8 @@ fn authors_can_stop_behind(
 /// either lane must be more than that away with a max safe acceleration behind the ego of at
 /// least `rear_at_least` (an undefined one comes back as `−b_max`, which fails). Kinematic: no
 /// IDM or MOBIL test of the vehicles' intentions. `own_leader` is the ego's leader in its own
-/// lane `half_lane / 2` (`legal_actions` finds it once for both sides).
+/// lane `half_lane / 2`. (The search's pruning asks both sides at once, with these tests:
+/// [`authors_pruning_both_sides`].)
 fn authors_is_safe(
     scene: &Scene,
     params: &Params,
