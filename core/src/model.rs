@@ -173,6 +173,14 @@ impl GenerativeModel {
         self.case
     }
 
+    /// This model with the ego's minimum gap [`Params::acc_d0`] set to `d0` (standard MCTS's
+    /// rollout ego, `search::planner`); `d0` is a gap in metres, as [`Params::validate`] accepts.
+    pub(crate) fn with_acc_d0(&self, d0: f32) -> Self {
+        let mut model = *self;
+        model.params.acc_d0 = d0;
+        model
+    }
+
     /// Checks a state and its driver table.
     pub fn validate(&self, scene: &Scene, drivers: &Drivers) -> Result<(), Error> {
         scene.validate(&self.params)?;

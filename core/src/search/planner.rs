@@ -14,6 +14,7 @@ use crate::belief::ParticleFilter;
 use crate::error::Error;
 use crate::model::GenerativeModel;
 use crate::observation::Observation;
+use crate::params::DriverParams;
 use crate::policy::{LaneChangeRule, rule_based_action};
 use crate::rng::Rng;
 use crate::scene::{Drivers, Scene};
@@ -21,6 +22,35 @@ use crate::scene::{Drivers, Scene};
 use super::mcts::{SearchConfig, Selection, Widening, WorkCounts};
 use super::tree::{Node, NodeState, SearchState, Tree};
 use super::{Evaluator, Problem};
+
+/// The model of standard MCTS's rollout steps: `model` with the ego's minimum gap the normal
+/// driver's `d0 = 2 m`, so that the rollout ego is the normal driver's IDM in every parameter
+/// but `v_set` and `T` (set per step, [`HighwayProblem::rollout_step`]). The authors' rollout ego is
+/// `IDMParam(1.4, 2.0, 1.5, v_des, 2.0, 4.0)` (`scratch_cj/simulation_setup.jl`,
+/// `rollout_behavior`: `s0 = 2.0`), while their ACC — and so the `authors` preset's
+/// [`Params::acc_d0`](crate::params::Params::acc_d0) — has `d0 = 0`; on `paper-text` the ACC's
+/// `d0` is already the normal driver's, and this is `model` itself.
+fn rollout_model(model: &GenerativeModel) -> GenerativeModel {
+    model.with_acc_d0(DriverParams::NORMAL.d0)
+}
+
+/// The authors' rollout ego (`simulation_setup.jl`) on the rollout model (`model`, from
+/// [`rollout_model`]): lane changes by MOBIL in the continuous case
+/// ([`LaneChangeRule::RolloutMobil`]: the normal driver's, or their `rollout_behavior`'s on
+/// `authors`), towards the exit lane whenever safe in the exit case (`IDMLaneSeekingSolver`)
+/// (MODEL.md §6).
+fn rollout_ego_action(
+    model: &GenerativeModel,
+    drivers: &Drivers,
+    state: &Scene,
+    legal: ActionMask,
+) -> Action {
+    let rule = match model.case() {
+        crate::model::Case::Continuous => LaneChangeRule::RolloutMobil,
+        crate::model::Case::Exit => LaneChangeRule::ExitRight,
+    };
+    rule_based_action(rule, state, drivers, model.params(), legal)
+}
 
 /// The random stream of the search within a planner's seed.
 const SEARCH_STREAM: u64 = 0x5ea7c4;
@@ -51,35 +81,30 @@ impl Problem for HighwayProblem<'_> {
         (t.reward, t.terminal)
     }
 
-    /// The authors' rollout ego (`simulation_setup.jl`): lane changes by MOBIL in the continuous
-    /// case ([`LaneChangeRule::RolloutMobil`]: the normal driver's, or their `rollout_behavior`'s
-    /// on `authors`), towards the exit lane whenever safe in the exit case
-    /// (`IDMLaneSeekingSolver`) (MODEL.md §6).
+    /// The authors' rollout ego's action in `state`, on the rollout model (the normal driver's
+    /// `d0 = 2 m`; MODEL.md §6).
     fn rollout_action(&self, state: &Scene, legal: ActionMask) -> Action {
-        let rule = match self.model.case() {
-            crate::model::Case::Continuous => LaneChangeRule::RolloutMobil,
-            crate::model::Case::Exit => LaneChangeRule::ExitRight,
-        };
-        rule_based_action(rule, state, self.drivers, self.model.params(), legal)
+        rollout_ego_action(&rollout_model(self.model), self.drivers, state, legal)
     }
 
     /// A rollout step drives the ego as a fixed IDM — the normal driver, `v_set = v_des`,
-    /// `T = 1.5 s` — whatever the ACC setpoint was: the authors' rollout policy acts on the
-    /// acceleration directly (`DeterministicBehaviorPolicy` on a non-semantic action space).
+    /// `T = 1.5 s`, `d0 = 2 m` — whatever the ACC setpoint was: the authors' rollout policy acts on
+    /// the acceleration directly (`DeterministicBehaviorPolicy` on a non-semantic action space).
+    /// (The lane change of a rollout's first step is still chosen with the leaf's ACC setpoint in
+    /// the ego's MOBIL, the later steps' with the fixed one; the authors' ego has the fixed one
+    /// throughout — a departure left for a rerun of both presets' standard-MCTS rows.)
     fn rollout_step(&self, state: &mut Scene, rng: &mut Rng) -> Option<(f32, bool)> {
-        let legal = self.legal_actions(state);
+        let model = rollout_model(self.model);
+        let legal = action::legal_actions(state, self.drivers, model.params());
         if legal.is_empty() {
             return None;
         }
-        let action = self.rollout_action(state, legal);
-        let p = self.model.params();
+        let action = rollout_ego_action(&model, self.drivers, state, legal);
         let fixed = crate::scene::AccState {
-            v_set: p.v_des,
-            t_set: crate::params::DriverParams::NORMAL.t_set,
+            v_set: model.params().v_des,
+            t_set: DriverParams::NORMAL.t_set,
         };
-        let t = self
-            .model
-            .step_with_acc(state, self.drivers, action, fixed, rng);
+        let t = model.step_with_acc(state, self.drivers, action, fixed, rng);
         Some((t.reward, t.terminal))
     }
 
@@ -532,6 +557,46 @@ mod tests {
             let t = self.0.get() + 1;
             self.0.set(t);
             t
+        }
+    }
+
+    /// Standard MCTS's rollout ego is the authors' fixed IDM with `d0 = 2 m` (their
+    /// `rollout_behavior`) on `authors` too, whose ACC has `d0 = 0`: a rollout step moves the ego
+    /// as the model with that gap does, not as the preset's own ACC would.
+    #[test]
+    fn the_rollout_ego_keeps_the_normal_drivers_minimum_gap() {
+        for case in [Case::Continuous, Case::Exit] {
+            let model = GenerativeModel::preset(crate::params::Preset::Authors, case);
+            assert_eq!(model.params().acc_d0, 0.0);
+            // A leader 30 m ahead at the ego's speed (its desired gap, so its braking, depends on
+            // `d0`); cars beside the ego in both neighbouring lanes, so that it keeps its lane.
+            let ego = VehicleState::in_lane(0.0, 22.0, 1);
+            let others = [
+                VehicleState::in_lane(30.0, 22.0, 1),
+                VehicleState::in_lane(0.0, 22.0, 0),
+                VehicleState::in_lane(0.0, 22.0, 2),
+            ];
+            let s = Scene::new(ego, AccState::NORMAL, &others).unwrap();
+            let d = Drivers::new(&[DriverParams::NORMAL; 3]).unwrap();
+            let problem = HighwayProblem {
+                model: &model,
+                drivers: &d,
+            };
+            let mut rolled = s.clone();
+            problem
+                .rollout_step(&mut rolled, &mut Rng::from_seed(7))
+                .unwrap();
+            let fixed = AccState {
+                v_set: 25.0,
+                t_set: 1.5,
+            };
+            let stepped = |m: &GenerativeModel| {
+                let mut t = s.clone();
+                m.step_with_acc(&mut t, &d, Action::Keep, fixed, &mut Rng::from_seed(7));
+                t.ego
+            };
+            assert_eq!(rolled.ego, stepped(&model.with_acc_d0(2.0)), "{case:?}");
+            assert_ne!(rolled.ego.v, stepped(&model).v, "{case:?}");
         }
     }
 
