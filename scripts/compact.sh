@@ -35,7 +35,8 @@ compare() {
   local c="$1" e="$2"
   [ -s "$c" ] || return 0
   if [ ! -s "$e" ]; then echo "$c: no exact file $e to compare with"; return 0; fi
-  "$bin" compare "$c" "$e"
+  # An old file without per-episode speeds cannot be paired: say so and go on with the rest.
+  "$bin" compare "$c" "$e" || echo "  $c: not paired with $e"
   local sc se
   sc=$(field "$c" success_rate); se=$(field "$e" success_rate)
   [ -z "$sc" ] || echo "  exit success compact $sc, exact $se"
