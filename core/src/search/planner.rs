@@ -90,20 +90,22 @@ impl Problem for HighwayProblem<'_> {
     /// A rollout step drives the ego as a fixed IDM — the normal driver, `v_set = v_des`,
     /// `T = 1.5 s`, `d0 = 2 m` — whatever the ACC setpoint was: the authors' rollout policy acts on
     /// the acceleration directly (`DeterministicBehaviorPolicy` on a non-semantic action space).
-    /// (The lane change of a rollout's first step is still chosen with the leaf's ACC setpoint in
-    /// the ego's MOBIL, the later steps' with the fixed one; the authors' ego has the fixed one
-    /// throughout — a departure left for a rerun of both presets' standard-MCTS rows.)
+    /// The fixed IDM is the ego's from the rollout's first step on: the lane change of that step
+    /// too is chosen (and, where the rule asks, pruned) with the fixed IDM in the ego's MOBIL,
+    /// not with the leaf's ACC setpoint (until session 24 the first step used the leaf's).
     fn rollout_step(&self, state: &mut Scene, rng: &mut Rng) -> Option<(f32, bool)> {
         let model = rollout_model(self.model);
+        let fixed = crate::scene::AccState {
+            v_set: model.params().v_des,
+            t_set: DriverParams::NORMAL.t_set,
+        };
+        // `state` is the rollout's own copy: the leaf's ACC setpoint is not needed past here.
+        state.acc = fixed;
         let legal = action::legal_actions(state, self.drivers, model.params());
         if legal.is_empty() {
             return None;
         }
         let action = rollout_ego_action(&model, self.drivers, state, legal);
-        let fixed = crate::scene::AccState {
-            v_set: model.params().v_des,
-            t_set: DriverParams::NORMAL.t_set,
-        };
         let t = model.step_with_acc(state, self.drivers, action, fixed, rng);
         Some((t.reward, t.terminal))
     }
@@ -597,6 +599,51 @@ mod tests {
             };
             assert_eq!(rolled.ego, stepped(&model.with_acc_d0(2.0)), "{case:?}");
             assert_ne!(rolled.ego.v, stepped(&model).v, "{case:?}");
+        }
+    }
+
+    /// A rollout step does not depend on the leaf's ACC setpoint: its first step's lane change
+    /// too is the fixed IDM's. Behind a car 70 m ahead at the ego's speed, a leaf at `T_set =
+    /// 0.5 s` would have little to gain by changing lane (its IDM barely brakes there: `(11.5 m /
+    /// 70 m)²`), the fixed IDM (`T = 1.5 s`) enough for MOBIL to move it to a free lane — on
+    /// `paper-text`, whose rollout MOBIL asks the ego's IDM, the first step changed lane only
+    /// from some setpoints until session 24.
+    #[test]
+    fn a_rollout_step_ignores_the_leafs_acc_setpoint() {
+        use crate::params::Preset;
+        for (preset, case) in [
+            (Preset::Authors, Case::Continuous),
+            (Preset::Authors, Case::Exit),
+            (Preset::PaperText, Case::Continuous),
+            (Preset::PaperText, Case::Exit),
+        ] {
+            let model = GenerativeModel::preset(preset, case);
+            let p = model.params();
+            let ego = VehicleState::in_lane(0.0, 19.0, 1);
+            let others = [VehicleState::in_lane(78.4, 19.0, 1)];
+            let d = Drivers::new(&[DriverParams::NORMAL]).unwrap();
+            let problem = HighwayProblem {
+                model: &model,
+                drivers: &d,
+            };
+            let rolled = |v_set: f32, t_set: f32| {
+                let mut s = Scene::new(ego, AccState { v_set, t_set }, &others).unwrap();
+                problem
+                    .rollout_step(&mut s, &mut Rng::from_seed(7))
+                    .unwrap();
+                s
+            };
+            let fixed = rolled(p.v_des, DriverParams::NORMAL.t_set);
+            assert_ne!(fixed.ego.lane_change, 0, "{preset:?} {case:?}");
+            for v_set in [p.v_set_min, p.v_des] {
+                for t_set in [p.t_set_min, p.t_set_max] {
+                    assert_eq!(
+                        rolled(v_set, t_set),
+                        fixed,
+                        "{preset:?} {case:?} {v_set} {t_set}"
+                    );
+                }
+            }
         }
     }
 
