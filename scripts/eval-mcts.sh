@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Standard MCTS at the paper's n = 2000 on the 100 fixed evaluation episodes (seed 1) of both
-# cases; writes mcts-<case>-n2000.json. Long: about 20 min (exit) and 40 min
-# (continuous) on a 2-core machine. An existing result file is kept (delete it to rerun).
+# cases; writes mcts-<case>-n2000.json. Long: about 5 min (exit) and 22 min
+# (continuous) on a 2-core machine (`paper-text`, session 24). An existing result file is kept (delete it to rerun).
 # MODEL=authors (the default) writes under results/authors/, MODEL=paper-text under results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
