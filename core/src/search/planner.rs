@@ -82,7 +82,9 @@ impl Problem for HighwayProblem<'_> {
     }
 
     /// The authors' rollout ego's action in `state`, on the rollout model (the normal driver's
-    /// `d0 = 2 m`; MODEL.md §6).
+    /// `d0 = 2 m`; MODEL.md §6). It reads the ego's IDM from `state`'s ACC setpoint, so it is the
+    /// rollout ego's choice only in a rollout state, whose setpoint [`Self::rollout_step`] has
+    /// set to the fixed IDM's (the search asks rollout steps, never this on a tree node).
     fn rollout_action(&self, state: &Scene, legal: ActionMask) -> Action {
         rollout_ego_action(&rollout_model(self.model), self.drivers, state, legal)
     }
