@@ -24,8 +24,8 @@
 //!    centred in lane 0.
 //!
 //! That is [`crate::TrafficUpdate::Sequential`], both presets' order.
-//! [`crate::TrafficUpdate::Simultaneous`] (`authors` only, on request, in a core built with the
-//! `authors-update` feature: [`Params::traffic_update`]) is the authors' `generate_s`: the ego's
+//! [`crate::TrafficUpdate::Simultaneous`] (`authors` only, on request: [`Params::traffic_update`])
+//! is the authors' `generate_s`: the ego's
 //! ACC change and time gap as in 1., but no vehicle moves until every surrounding car's lane
 //! change (2.) and every acceleration (3.) have been computed from the state before the step;
 //! then their conflict rule (`cancel_conflicting_changes`) may keep a car — the ego too — in
@@ -37,7 +37,6 @@ use crate::error::Error;
 use crate::max_safe::max_safe_acceleration_below;
 use crate::minmax::{max, min};
 use crate::mobil::{self, idm_towards};
-#[cfg(feature = "authors-update")]
 use crate::params::TrafficUpdate;
 use crate::params::{Params, Preset};
 use crate::rng::Rng;
@@ -96,7 +95,6 @@ pub fn integrate(v: f32, a: f32, dt: f32) -> (f32, f32) {
 }
 
 pub use crate::max_safe::max_safe_acceleration;
-#[cfg(feature = "authors-update")]
 use crate::max_safe::max_safe_discriminant;
 
 /// The authors' acceleration of a surrounding vehicle (`behavior.jl`, `accel_dist` and
@@ -222,7 +220,6 @@ impl GenerativeModel {
         action: Action,
         rng: &mut Rng,
     ) -> Transition {
-        #[cfg(feature = "authors-update")]
         if self.params.traffic_update == TrafficUpdate::Simultaneous {
             return self.step_simultaneous(scene, drivers, action, None, rng);
         }
@@ -241,7 +238,6 @@ impl GenerativeModel {
         acc: AccState,
         rng: &mut Rng,
     ) -> Transition {
-        #[cfg(feature = "authors-update")]
         if self.params.traffic_update == TrafficUpdate::Simultaneous {
             return self.step_simultaneous(scene, drivers, action, Some(acc), rng);
         }
@@ -404,10 +400,9 @@ impl GenerativeModel {
     /// every vehicle's lateral move, the ego's too; then the noise cap towards the leaders after
     /// the moves, the integration and the reward.
     // Out of line, with the scan's lane queries (`Scene`'s, the same answers as the ordered
-    // ones), and only in a core built with `authors-update`: a deployed core keeps the
-    // sequential step's code exactly (with the dispatch compiled in, the Cortex-M4F's G step
-    // grew from 26 378 to 28 132 instructions, and x86-64's 2000 iterations by 1.0 M of 122.8 M).
-    #[cfg(feature = "authors-update")]
+    // ones), so that the sequential step's code stays as it was: in this arrangement the
+    // dispatch costs the deployed step nothing measurable (BENCHMARKS.md, "Session 25"; an
+    // earlier one cost the Cortex-M4F's G step 26 378 → 28 132 instructions).
     #[inline(never)]
     fn step_simultaneous(
         &self,
@@ -516,7 +511,6 @@ fn integrate_capped(
 /// below `−b_max`). The rule does not ask whether the two target the same lane, as theirs does
 /// not. Their predicted speeds add `Δt · (Δt · a)` (their `dvs` already holds `Δt · a`, and
 /// `v + dt*dvs` multiplies once more); kept as theirs.
-#[cfg(feature = "authors-update")]
 fn cancel_conflicting_changes(
     scene: &Scene,
     order: &Order,
@@ -799,7 +793,6 @@ mod tests {
     }
 
     /// The `authors` model of `case` with the authors' traffic update.
-    #[cfg(feature = "authors-update")]
     fn authors_simultaneous(case: Case) -> GenerativeModel {
         let params = Params {
             traffic_update: TrafficUpdate::Simultaneous,
@@ -820,12 +813,12 @@ mod tests {
             Err(Error::OutOfRange(crate::Quantity::ModelParameter))
         );
         assert!(GenerativeModel::new(p, Case::Continuous).is_err());
-        // On `authors` it is there exactly when the core is built with it.
+        // On `authors` it is there, on request.
         let authors = Params {
             preset: Preset::Authors,
             ..p
         };
-        assert_eq!(authors.validate().is_ok(), cfg!(feature = "authors-update"));
+        assert_eq!(authors.validate(), Ok(()));
         for preset in Preset::ALL {
             for case in [Case::Continuous, Case::Exit] {
                 let own = Params::preset(preset, case).traffic_update;
@@ -835,7 +828,6 @@ mod tests {
     }
 
     #[test]
-    #[cfg(feature = "authors-update")]
     fn conflict_rule_keeps_the_rear_of_two_nearby_starters_in_its_lane() {
         let p = Params::preset(Preset::Authors, Case::Continuous);
         // Car 1 (front, 20 m/s) and car 2 (rear, 30 m/s) `gap` metres apart bumper to bumper,
@@ -886,7 +878,6 @@ mod tests {
     }
 
     #[test]
-    #[cfg(feature = "authors-update")]
     fn simultaneous_update_of_the_ego_alone_is_the_sequential_step() {
         let d = Drivers::default();
         let (seq, sim) = (
@@ -911,7 +902,6 @@ mod tests {
     }
 
     #[test]
-    #[cfg(feature = "authors-update")]
     fn simultaneous_accelerations_come_from_the_lanes_before_the_moves() {
         // The ego starts a change right, into lane 0, 10 m ahead of a car there at its speed.
         let car = VehicleState::in_lane(-6.0 - 2.4 - 10.0, 25.0, 0);

@@ -151,14 +151,12 @@ pub enum TrafficUpdate {
     /// The authors' order (`no_crash_model.jl`, `generate_s`): every lane change and
     /// acceleration, the ego's included, is computed from the state before the step; then
     /// their conflict rule keeps the rear one of two nearby cars that start a change in the
-    /// same step in its lane ([`crate::model`]); then every vehicle moves. `authors` only, and
-    /// only in a core built with the `authors-update` feature ([`Params::validate`] refuses it
-    /// otherwise: on `paper-text` the ego sets its time gap after its move; without the feature
-    /// the step has no dispatch at all, so a deployed core pays nothing for it). Not on in the
-    /// `authors` preset yet: its networks and every committed `authors`
+    /// same step in its lane ([`crate::model`]); then every vehicle moves. `authors` only
+    /// ([`Params::validate`] refuses it on `paper-text`, whose ego sets its time gap after its
+    /// move). Not on in the `authors` preset yet: its networks and every committed `authors`
     /// result were produced with [`Self::Sequential`]; `zerodrive eval --traffic-update
-    /// simultaneous` (a host built with `--features authors-update`) measures it (RESULTS.md,
-    /// M9 item 3).
+    /// simultaneous` measures it and `zerodrive train --traffic-update simultaneous` trains in
+    /// it (RESULTS.md, M9 item 3).
     Simultaneous = 1,
 }
 
@@ -366,8 +364,7 @@ impl Params {
         check_range(self.noise_min_gap, 0.0, 10.0, q)?;
         check_range(self.acc_d0, 0.0, 50.0, q)?;
         check_range(self.acc_initial_t_set, self.t_set_min, self.t_set_max, q)?;
-        let simultaneous_available = cfg!(feature = "authors-update") && self.authors();
-        if self.traffic_update == TrafficUpdate::Simultaneous && !simultaneous_available {
+        if self.traffic_update == TrafficUpdate::Simultaneous && !self.authors() {
             return Err(Error::OutOfRange(q));
         }
         Ok(())

@@ -775,11 +775,6 @@ fn traffic_update_runs_where_it_can_and_is_refused_with_the_reason_elsewhere() {
         ];
         refused(&args, needle);
     };
-    if !cfg!(feature = "authors-update") {
-        // A build without the feature says how to get one.
-        refusal("authors", "--features authors-update");
-        return;
-    }
     refusal("paper-text", "needs --model authors");
     let run = |update: &str| {
         let out = zerodrive(&[

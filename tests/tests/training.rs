@@ -265,3 +265,49 @@ fn bad_options_and_checkpoints_are_refused() {
     assert!(e.contains("checkpoint"), "{e}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// `traffic_update`: a run's model takes the order the run names, and the run plays in it (the
+/// authors' order gives another network than the preset's own from the same seed); an unknown
+/// name, and the authors' order on `paper-text`, are refused; options stored before the field
+/// existed read as the preset's own order and are written back without it.
+#[test]
+fn a_run_trains_in_the_traffic_update_it_names() {
+    use zerodrive_core::TrafficUpdate;
+    let with = |update: Option<&str>, model: &str| TrainOptions {
+        traffic_update: update.map(String::from),
+        model: model.into(),
+        ..tiny(120)
+    };
+    let own = with(None, "authors").generative_model().unwrap();
+    assert_eq!(own.params().traffic_update, TrafficUpdate::Sequential);
+    let named = with(Some("sequential"), "authors");
+    assert_eq!(named.generative_model().unwrap().params(), own.params());
+    let e = with(Some("sideways"), "authors")
+        .generative_model()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sideways"), "{e}");
+    assert!(
+        with(Some("simultaneous"), "paper-text")
+            .generative_model()
+            .is_err()
+    );
+    let json = serde_json::to_value(with(None, "authors")).unwrap();
+    assert!(json.get("traffic_update").is_none(), "{json}");
+    let back: TrainOptions = serde_json::from_value(json).unwrap();
+    assert_eq!(back.traffic_update, None);
+
+    let simultaneous = with(Some("simultaneous"), "authors");
+    let m = simultaneous.generative_model().unwrap();
+    assert_eq!(m.params().traffic_update, TrafficUpdate::Simultaneous);
+    let dir = scratch("update");
+    let a = training::run(&named, &dir.join("sequential"), 1, false, false).unwrap();
+    let b = training::run(&simultaneous, &dir.join("simultaneous"), 1, false, false).unwrap();
+    assert_ne!(a.weights, b.weights, "the run played in the order it names");
+    let summary = std::fs::read_to_string(dir.join("simultaneous/summary.json")).unwrap();
+    assert!(
+        summary.contains("\"traffic_update\": \"simultaneous\""),
+        "{summary}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}

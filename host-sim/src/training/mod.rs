@@ -51,7 +51,7 @@ use serde::{Deserialize, Serialize};
 use zerodrive_core::network::{ActivationRanges, NetworkWeights};
 use zerodrive_core::rng::splitmix64;
 use zerodrive_core::search::SearchConfig;
-use zerodrive_core::{Case, GenerativeModel, Preset, Rng};
+use zerodrive_core::{Case, GenerativeModel, Params, Preset, Rng, TrafficUpdate};
 
 use crate::agents::{Agent, BeliefMode, Net, SearchAgent};
 use crate::eval::{Summary, evaluate};
@@ -101,6 +101,12 @@ pub struct TrainOptions {
     /// warm start is not the earlier run continued (that is `--resume`, from its checkpoint).
     #[serde(default)]
     pub init: Option<String>,
+    /// The traffic update of the run's model, `sequential` or `simultaneous` (MODEL.md §7;
+    /// `zerodrive train --traffic-update`); `None` — every run from before the option — is the
+    /// preset's own order. `simultaneous` needs the `authors` preset
+    /// ([`TrainOptions::generative_model`] refuses it otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traffic_update: Option<String>,
 }
 
 fn paper_text() -> String {
@@ -127,6 +133,7 @@ impl TrainOptions {
             checkpoint_every: 5_000,
             model: paper_text(),
             init: None,
+            traffic_update: None,
         }
     }
 
@@ -136,9 +143,31 @@ impl TrainOptions {
             .ok_or_else(|| format!("unknown model {:?} (authors or paper-text)", self.model).into())
     }
 
-    /// The generative model of the run: its preset and case.
+    /// The generative model of the run: its preset and case, and its traffic update if the
+    /// run names one.
     pub fn generative_model(&self) -> Result<GenerativeModel> {
-        Ok(GenerativeModel::preset(self.preset()?, self.case()?))
+        let case = self.case()?;
+        let mut params = Params::preset(self.preset()?, case);
+        if let Some(update) = &self.traffic_update {
+            params.traffic_update = match update.as_str() {
+                "sequential" => TrafficUpdate::Sequential,
+                "simultaneous" => TrafficUpdate::Simultaneous,
+                u => {
+                    return Err(format!(
+                        "unknown traffic update {u:?} (sequential or simultaneous)"
+                    )
+                    .into());
+                }
+            };
+        }
+        GenerativeModel::new(params, case).map_err(|e| {
+            format!(
+                "the run's model ({}, traffic update {}) is not valid: {e}",
+                self.model,
+                self.traffic_update.as_deref().unwrap_or("the preset's own")
+            )
+            .into()
+        })
     }
 
     /// The test case.
@@ -729,7 +758,7 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u6
         source_commit: summary.source_commit.clone(),
         command: format!(
             "zerodrive train --case {} --model {} --out {} --samples {} --seed {} --iterations {} \
-             --eval-every {} --eval-episodes {} --eval-beliefs {}{}{}",
+             --eval-every {} --eval-episodes {} --eval-beliefs {}{}{}{}",
             o.case,
             // Always named: the default changed once (to `authors`, session 8).
             o.model,
@@ -745,6 +774,9 @@ pub fn export_to_weights(run_dir: &Path, weights_dir: &Path, snapshot: Option<u6
             o.init
                 .as_ref()
                 .map_or(String::new(), |f| format!(" --init {f}")),
+            o.traffic_update
+                .as_ref()
+                .map_or(String::new(), |u| format!(" --traffic-update {u}")),
             export_commands(run_dir, weights_dir, snapshot, selection.as_ref()),
         ),
         evaluation: Some(evaluation),

@@ -40,8 +40,7 @@ pub struct Args {
     pub model: ModelArg,
     /// Which state each step's lane changes and accelerations come from, in the simulation
     /// and the search's model [default: the preset's own, sequential]; `simultaneous` is the
-    /// authors' order (`--model authors` only, in a build with `--features authors-update`), a
-    /// measurement of M9 item 3, not yet a preset's.
+    /// authors' order (`--model authors` only), a measurement of M9 item 3, not yet a preset's.
     #[arg(long, value_enum)]
     pub traffic_update: Option<TrafficUpdateArg>,
     /// Print one JSON object on stdout instead of a table.

@@ -106,6 +106,17 @@ enum TrafficUpdateArg {
     Simultaneous,
 }
 
+#[cfg(feature = "train")]
+impl TrafficUpdateArg {
+    /// The command-line name (as a training run stores it).
+    fn name(self) -> &'static str {
+        match self {
+            TrafficUpdateArg::Sequential => "sequential",
+            TrafficUpdateArg::Simultaneous => "simultaneous",
+        }
+    }
+}
+
 impl From<TrafficUpdateArg> for TrafficUpdate {
     fn from(t: TrafficUpdateArg) -> Self {
         match t {
@@ -124,9 +135,6 @@ fn model_of(
 ) -> Result<GenerativeModel> {
     let mut params = Params::preset(preset.into(), case);
     if let Some(u) = update {
-        if u == TrafficUpdateArg::Simultaneous && !cfg!(feature = "authors-update") {
-            return Err(not_built("eval --traffic-update simultaneous", "authors-update").into());
-        }
         if u == TrafficUpdateArg::Simultaneous && preset != ModelArg::Authors {
             return Err(
                 "--traffic-update simultaneous needs --model authors (the authors' \
@@ -431,6 +439,8 @@ fn output<T: serde::Serialize>(json: bool, value: &T, text: impl FnOnce() -> Str
 
 /// The error of a subcommand (or option) whose feature this build lacks: how to get a build that
 /// has it.
+// Only a build without some feature has a subcommand to refuse.
+#[cfg(not(all(feature = "train", feature = "figures")))]
 fn not_built(command: &str, features: &str) -> String {
     let slow = if features.contains("train") || features.contains("figures") {
         " (candle/plotters take a few minutes to compile)"

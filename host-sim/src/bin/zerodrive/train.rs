@@ -59,12 +59,20 @@ pub struct Args {
     /// memory and the optimiser's momentum start empty.
     #[arg(long)]
     pub init: Option<PathBuf>,
+    /// Which state each step's lane changes and accelerations come from, in self-play, the
+    /// run's evaluations and `select` [default: the preset's own, sequential]; `simultaneous` is
+    /// the authors' order (`--model authors` only). Stored in the run's checkpoints and
+    /// summary.
+    #[arg(long, value_enum)]
+    pub traffic_update: Option<TrafficUpdateArg>,
 }
 
 /// Runs `zerodrive train`.
 pub fn run(a: Args) -> Result<()> {
     use zerodrive_sim::training::{self, TrainOptions};
     let case: Case = a.case.into();
+    // The same refusal as `eval --traffic-update` (the preset), before any work.
+    model_of(a.model, case, a.traffic_update)?;
     let opts = TrainOptions {
         samples: a.samples,
         seed: a.seed,
@@ -83,6 +91,7 @@ pub fn run(a: Args) -> Result<()> {
         checkpoint_every: a.checkpoint_every,
         model: Preset::from(a.model).name().to_string(),
         init: a.init.map(|p| p.display().to_string()),
+        traffic_update: a.traffic_update.map(|u| u.name().to_string()),
         ..TrainOptions::paper(case)
     };
     let workers = a
