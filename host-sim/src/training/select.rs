@@ -122,9 +122,10 @@ pub fn snapshots(run_dir: &Path) -> Result<Vec<u64>> {
     Ok(out)
 }
 
-/// Evaluates the run's snapshots from `from_samples` on on `episodes` validation episodes of
-/// `seed`, writes `<run>/selection.json` and returns the ranking. Fails when no snapshot is in
-/// range or `episodes` is 0.
+/// Evaluates the run's snapshots from `from_samples` on `episodes` validation episodes of
+/// `seed` — in the run's own case, model preset and traffic update, read from its summary — writes
+/// `<run>/selection.json` and returns the ranking. Fails when no snapshot is in range or
+/// `episodes` is 0.
 pub fn select(run_dir: &Path, from_samples: u64, episodes: usize, seed: u64) -> Result<Selection> {
     if episodes == 0 {
         return Err("episodes must be at least 1".into());
