@@ -246,9 +246,14 @@ pub struct ManifestEntry {
     pub selection: Option<serde_json::Value>,
 }
 
-/// The current git commit, or "unknown".
+/// The commit that this binary's source checkout is at now — `git rev-parse HEAD` run in the
+/// crate's own directory, so the answer does not depend on where the binary is run from — or
+/// "unknown" where git or that checkout is gone. It is read when a file is written, not when the
+/// binary was built: a training run that outlives a commit names the later one.
 pub fn source_commit() -> String {
     std::process::Command::new("git")
+        .arg("-C")
+        .arg(env!("CARGO_MANIFEST_DIR"))
         .args(["rev-parse", "HEAD"])
         .output()
         .ok()
