@@ -160,6 +160,33 @@ pub enum TrafficUpdate {
     Simultaneous = 1,
 }
 
+impl TrafficUpdate {
+    /// Both orders.
+    pub const ALL: [Self; 2] = [Self::Sequential, Self::Simultaneous];
+
+    /// Lower-case name, as used by the CLI (`--traffic-update`) and stored in a training run's
+    /// options and an evaluation's summary.
+    pub const fn name(self) -> &'static str {
+        match self {
+            TrafficUpdate::Sequential => "sequential",
+            TrafficUpdate::Simultaneous => "simultaneous",
+        }
+    }
+
+    /// The order named `name` ([`Self::name`]).
+    ///
+    /// ```
+    /// use zerodrive_core::TrafficUpdate;
+    /// for u in TrafficUpdate::ALL {
+    ///     assert_eq!(TrafficUpdate::from_name(u.name()), Some(u));
+    /// }
+    /// assert_eq!(TrafficUpdate::from_name("sideways"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|u| u.name() == name)
+    }
+}
+
 /// The constants of the traffic model, the ego's ACC, the reward and the episodes (MODEL.md §2–3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {

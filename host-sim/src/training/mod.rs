@@ -149,16 +149,9 @@ impl TrainOptions {
         let case = self.case()?;
         let mut params = Params::preset(self.preset()?, case);
         if let Some(update) = &self.traffic_update {
-            params.traffic_update = match update.as_str() {
-                "sequential" => TrafficUpdate::Sequential,
-                "simultaneous" => TrafficUpdate::Simultaneous,
-                u => {
-                    return Err(format!(
-                        "unknown traffic update {u:?} (sequential or simultaneous)"
-                    )
-                    .into());
-                }
-            };
+            params.traffic_update = TrafficUpdate::from_name(update).ok_or_else(|| {
+                format!("unknown traffic update {update:?} (sequential or simultaneous)")
+            })?;
         }
         GenerativeModel::new(params, case).map_err(|e| {
             format!(

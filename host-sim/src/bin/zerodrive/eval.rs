@@ -109,7 +109,7 @@ pub fn run(a: Args) -> Result<()> {
         summary.model = Some(Preset::from(preset).name().to_string());
     }
     if model.params().traffic_update == TrafficUpdate::Simultaneous {
-        summary.traffic_update = Some("simultaneous".to_string());
+        summary.traffic_update = Some(TrafficUpdate::Simultaneous.name().to_string());
     }
     if agent == AgentKind::MctsNn {
         let kind = match opts.net {

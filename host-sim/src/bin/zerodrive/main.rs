@@ -106,17 +106,6 @@ enum TrafficUpdateArg {
     Simultaneous,
 }
 
-#[cfg(feature = "train")]
-impl TrafficUpdateArg {
-    /// The command-line name (as a training run stores it).
-    fn name(self) -> &'static str {
-        match self {
-            TrafficUpdateArg::Sequential => "sequential",
-            TrafficUpdateArg::Simultaneous => "simultaneous",
-        }
-    }
-}
-
 impl From<TrafficUpdateArg> for TrafficUpdate {
     fn from(t: TrafficUpdateArg) -> Self {
         match t {

@@ -91,7 +91,9 @@ pub fn run(a: Args) -> Result<()> {
         checkpoint_every: a.checkpoint_every,
         model: Preset::from(a.model).name().to_string(),
         init: a.init.map(|p| p.display().to_string()),
-        traffic_update: a.traffic_update.map(|u| u.name().to_string()),
+        traffic_update: a
+            .traffic_update
+            .map(|u| TrafficUpdate::from(u).name().to_string()),
         ..TrainOptions::paper(case)
     };
     let workers = a
